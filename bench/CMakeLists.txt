@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+file(GLOB _bench CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+list(FILTER _bench EXCLUDE REGEX "bench_main.cpp$")
+if(_bench)
+  add_executable(jetsph_bench ${_bench} ${CMAKE_CURRENT_SOURCE_DIR}/bench_main.cpp)
+  target_link_libraries(jetsph_bench PRIVATE jetsph_core benchmark::benchmark)
+endif()

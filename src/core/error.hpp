@@ -1,0 +1,38 @@
+/// @file error.hpp
+/// Errors that reach the user. InputError names the file, the line and the key of a bad scene
+/// value; the CLI prints what() and exits with code 2 (never a signal, never a crash).
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace jetsph {
+
+/// Bad user input: a scene file, a --set override, a command-line value.
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string file, int line, std::string key, const std::string& message)
+      : std::runtime_error(format(file, line, key, message)),
+        file_(std::move(file)), line_(line), key_(std::move(key)) {}
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  const std::string& key() const { return key_; }
+
+ private:
+  static std::string format(const std::string& file, int line, const std::string& key,
+                            const std::string& message) {
+    std::string s = file + ":" + std::to_string(line) + ": ";
+    if (!key.empty()) s += "key '" + key + "': ";
+    return s + message;
+  }
+  std::string file_;
+  int line_;
+  std::string key_;
+};
+
+/// A run that went bad (NaN, density out of bounds, dt collapse): exit code 3.
+class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace jetsph

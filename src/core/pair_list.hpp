@@ -1,0 +1,17 @@
+/// @file pair_list.hpp
+/// Read-only view of a full CSR neighbour list, the only neighbour structure kernels see.
+/// Row i (a local particle) lists every j != i with r_ij < support + skin at the last build, then
+/// padding entries pointing at the dummy particle (W = 0) up to a multiple of `lane`.
+#pragma once
+#include "core/real.hpp"
+
+namespace jetsph {
+
+struct PairListView {
+  Index n_rows = 0;                 // rows = local particles
+  const Index* offsets = nullptr;   // n_rows + 1 entries; row i is [offsets[i], offsets[i+1])
+  const Index* neighbours = nullptr;
+  Index lane = 1;                   // every row length is a multiple of this
+};
+
+}  // namespace jetsph

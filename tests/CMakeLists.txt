@@ -1,0 +1,33 @@
+# One GoogleTest binary per label folder; ctest labels follow the folder (STYLE.md "Tests").
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(JETSPH_TEST_ENV
+    "JETSPH_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    "JETSPH_BINARY=$<TARGET_FILE:jetsph>"
+    "JETSPH_PYTHON=${JETSPH_PYTHON}"
+    "JETSPH_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared"
+    "OMP_NUM_THREADS=2"
+    "OMPI_ALLOW_RUN_AS_ROOT=1" "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+
+foreach(label unit kernels physics regression)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*.cpp)
+  if(NOT _src)
+    continue()
+  endif()
+  add_executable(jetsph_tests_${label} ${_src})
+  target_link_libraries(jetsph_tests_${label} PRIVATE jetsph_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(jetsph_tests_${label} PRIVATE JETSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(jetsph_tests_${label} jetsph)
+  gtest_discover_tests(jetsph_tests_${label}
+    PROPERTIES LABELS ${label} ENVIRONMENT "${JETSPH_TEST_ENV}"
+    DISCOVERY_TIMEOUT 60)
+endforeach()
+
+# Script tests (CLI behaviour, output read back with h5py). Each file tests/scripts/test_*.py or *.sh.
+file(GLOB _py CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_*.py)
+foreach(script ${_py})
+  get_filename_component(_name ${script} NAME_WE)
+  add_test(NAME ${_name} COMMAND ${JETSPH_PYTHON} ${script})
+  set_tests_properties(${_name} PROPERTIES LABELS "unit" ENVIRONMENT "${JETSPH_TEST_ENV}" TIMEOUT 600)
+endforeach()
