@@ -21,6 +21,17 @@ constexpr std::string_view kernel_name(KernelKind k) {
 /// Support radius in units of h, the same for every kernel here.
 inline constexpr double support_in_h = 3.0;
 
+namespace detail {
+/// (x)_+ = max(x, 0). Unqualified `max` after `using std::max` so that a SIMD batch type finds its
+/// own overload by ADL (xsimd::max); std::max on a batch does not compile (its operator< returns a
+/// batch_bool, not bool).
+template <class T>
+inline T positive_part(T x) {
+  using std::max;
+  return max(x, T(0));
+}
+}  // namespace detail
+
 /// Dimensionless kernel w(q) = W(r, h) h^3 and its derivative w'(q) = W'(r, h) h^4, q = r/h.
 /// Valid for any q >= 0 (zero for q >= 3).
 template <KernelKind K>
@@ -31,12 +42,12 @@ struct KernelShape<KernelKind::cubic_spike> {
   static constexpr double sigma = 5.0 / (243.0 * std::numbers::pi);  // E6: 6.5496e-3
   template <class T>
   static T w(T q) {
-    const T t = std::max(T(3) - q, T(0));
+    const T t = detail::positive_part(T(3) - q);
     return T(sigma) * t * t * t;
   }
   template <class T>
   static T dw(T q) {
-    const T t = std::max(T(3) - q, T(0));
+    const T t = detail::positive_part(T(3) - q);
     return T(-3.0 * sigma) * t * t;
   }
 };
@@ -46,13 +57,17 @@ struct KernelShape<KernelKind::quintic> {
   static constexpr double sigma = 1.0 / (120.0 * std::numbers::pi);  // E8
   template <class T>
   static T w(T q) {
-    const T a = std::max(T(3) - q, T(0)), b = std::max(T(2) - q, T(0)), c = std::max(T(1) - q, T(0));
+    const T a = detail::positive_part(T(3) - q);
+    const T b = detail::positive_part(T(2) - q);
+    const T c = detail::positive_part(T(1) - q);
     const T a2 = a * a, b2 = b * b, c2 = c * c;
     return T(sigma) * (a2 * a2 * a - T(6) * b2 * b2 * b + T(15) * c2 * c2 * c);
   }
   template <class T>
   static T dw(T q) {
-    const T a = std::max(T(3) - q, T(0)), b = std::max(T(2) - q, T(0)), c = std::max(T(1) - q, T(0));
+    const T a = detail::positive_part(T(3) - q);
+    const T b = detail::positive_part(T(2) - q);
+    const T c = detail::positive_part(T(1) - q);
     const T a2 = a * a, b2 = b * b, c2 = c * c;
     return T(-5.0 * sigma) * (a2 * a2 - T(6) * b2 * b2 + T(15) * c2 * c2);
   }
@@ -63,14 +78,14 @@ struct KernelShape<KernelKind::wendland_c2> {
   static constexpr double sigma = 7.0 / (18.0 * std::numbers::pi);  // E9
   template <class T>
   static T w(T q) {
-    const T t = std::max(T(1) - q * T(1.0 / 3.0), T(0));
+    const T t = detail::positive_part(T(1) - q * T(1.0 / 3.0));
     const T t2 = t * t;
     return T(sigma) * t2 * t2 * (T(1) + T(4.0 / 3.0) * q);
   }
   template <class T>
   static T dw(T q) {
     // d/dq [(1 - q/3)^4 (1 + 4q/3)] = -(20/9) q (1 - q/3)^3
-    const T t = std::max(T(1) - q * T(1.0 / 3.0), T(0));
+    const T t = detail::positive_part(T(1) - q * T(1.0 / 3.0));
     return T(-20.0 / 9.0 * sigma) * q * t * t * t;
   }
 };

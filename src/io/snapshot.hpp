@@ -1,14 +1,19 @@
 /// @file snapshot.hpp
 /// HDF5 snapshots of the local particles and an XDMF series that opens in ParaView.
 ///
-/// Layout of DIR/snap_NNNNNN.h5:
-///   /particles/<field>[_<comp>]   one 1-D dataset per component of every OUT field (and every
-///                                 field named in `extra_fields`), chunked, optionally deflated;
-///   /particles/position           N x 3 (x, y, z) for XDMF geometry;
-///   root attributes: time [s], step, n_particles, scene_path, scene_text, git_hash, version,
-///                    precision, build_type, and any `attributes` given to the writer.
-/// DIR/series.xmf is rewritten (atomically: temporary file + rename) after each snapshot and
-/// lists every snapshot as a temporal collection, each field as an XDMF attribute.
+/// Layout of DIR/snap_NNNNNN.h5 (NNNNNN counts the writes of this writer: 000000, 000001, ...):
+///   /particles/<field>     one dataset per OUT field (and per field named in `extra_fields`),
+///                          named as in fields.def: scalars (R, I, L) 1-D [N], Vec3 [N x 3],
+///                          Sym3 [N x 6] in VTK/XDMF Tensor6 order (xx yy zz xy yz xz); chunked,
+///                          optionally shuffled + deflated; attributes unit, description and,
+///                          for Vec3/Sym3, components ("x y z" / "xx yy zz xy yz xz");
+///   /particles/position    a hard link to /particles/r (N x 3), the XDMF geometry;
+///   root attributes: time [s], step, n_particles, precision, version, git_hash, build_type,
+///                    hdf5_version, and every `attributes` entry (scene_path, scene_text, ...;
+///                    the caller's value wins over the build's).
+/// Only local particles are written (no ghosts, no dummy). Files are written atomically
+/// (NAME.tmp, then rename). DIR/series.xmf (XDMF 3) is rewritten the same way after each
+/// snapshot and lists every snapshot as a temporal collection, each field as an XDMF attribute.
 #pragma once
 #include <filesystem>
 #include <map>
@@ -39,11 +44,18 @@ class SnapshotWriter {
   std::filesystem::path dir_;
   SnapshotOptions options_;
   std::map<std::string, std::string> attributes_;
+  /// One dataset as the XDMF series describes it.
+  struct Column {
+    std::string name;  // dataset under /particles
+    int components;    // 1 (Scalar), 3 (Vector) or 6 (Tensor6)
+    bool integer;      // NumberType Int, otherwise Float
+    int precision;     // bytes per value
+  };
   struct Entry {
     std::string file;
     double time;
     long long n;
-    std::vector<std::pair<std::string, int>> fields;  // dataset name, components (1 or 3)
+    std::vector<Column> fields;  // without the geometry (r)
   };
   std::vector<Entry> series_;
 };

@@ -32,6 +32,15 @@ struct Params {
   bool sort = true;     // reorder particles along the curve at each rebuild
 };
 
+struct Timings {             // wall-clock seconds of the parts of the last rebuild()
+  double sort = 0;           // wrap, grid, Morton ordering and permutation
+  double ghosts = 0;         // periodic images
+  double list = 0;           // cell list and both CSR passes
+  double total = 0;
+};
+
+class CellGrid;
+
 struct Stats {
   long long builds = 0;
   long long pairs = 0;        // listed pairs without padding, last build
@@ -56,6 +65,12 @@ class NeighbourSearch {
 
   PairListView list() const;
   const Stats& stats() const { return stats_; }
+  const Timings& timings() const { return timings_; }
+  /// Morton key of each local particle's cell at the last build, in the store's order
+  /// (non-decreasing when params().sort).
+  const std::vector<std::uint64_t>& keys() const { return keys_; }
+  /// For ghost g (index n_local + k), the shift from its source: r_g = r_src + shift [m].
+  const std::vector<std::array<Real, 3>>& ghost_shift() const { return ghost_shift_; }
   const Params& params() const { return params_; }
   const Box& box() const { return box_; }
   /// For ghost g (index n_local + k), the local particle it images.
@@ -65,9 +80,19 @@ class NeighbourSearch {
   static std::uint64_t morton_key(std::uint32_t cx, std::uint32_t cy, std::uint32_t cz);
 
  private:
+  double list_radius() const { return params_.support + params_.skin; }
+  CellGrid make_grid(const particles::ParticleStore& store) const;
+  void sort_locals(particles::ParticleStore& store, const CellGrid& grid);
+  void make_ghosts(particles::ParticleStore& store);
+  void build_list(particles::ParticleStore& store, const CellGrid& grid);
+
   Params params_;
   Box box_;
   Stats stats_;
+  Timings timings_;
+  std::vector<std::uint64_t> keys_;
+  Index built_locals_ = 0;  // store shape at the last build: a different one needs a rebuild
+  Index built_ghosts_ = 0;
   std::vector<Index> ghost_src_;
   std::vector<std::array<Real, 3>> ghost_shift_;
   AlignedVector<Index> offsets_, neighbours_;

@@ -56,7 +56,7 @@ class Table {
   std::string get_choice(std::string_view key, std::string_view def,
                          const std::vector<std::string>& choices, std::string_view doc);
   std::string get_string(std::string_view key, std::string_view def, std::string_view doc);
-  /// A 3-vector [x, y, z]; integers are accepted for reals only if written as floats (toml11 rule).
+  /// A 3-vector [x, y, z] of reals (integer literals are accepted and converted, as for get_real).
   std::array<double, 3> get_vec3(std::string_view key, std::array<double, 3> def,
                                  std::string_view unit, std::string_view doc);
   std::array<double, 3> require_vec3(std::string_view key, std::string_view unit, std::string_view doc);
@@ -76,7 +76,8 @@ class Table {
   friend class Scene;
   struct Impl;
   Table(Scene* scene, std::string name, const void* node);
-  Scene* scene_ = nullptr;
+  Impl impl() const;  // the reader behind every getter (scene.cpp)
+  Scene* scene_ = nullptr;  // a Table must not outlive its Scene, nor be used after moving it
   std::string name_;
   const void* node_ = nullptr;  // toml::value* or nullptr when absent
 };

@@ -1,0 +1,41 @@
+# jetsph — thin wrapper over CMake presets. Quick start (Debian 12, as root):
+#   make run    install what is missing, configure, build release, run the default scene
+#   make test   same set-up, then the whole ctest suite
+PRESET   ?= release
+BUILD    := build/$(PRESET)
+SCENE    ?= cases/small/drop_fall.toml
+OUT      ?= out/default
+JOBS     ?= $(shell nproc)
+# Open MPI refuses root without these; set here for the project's own runs, not in users' shells.
+export OMPI_ALLOW_RUN_AS_ROOT := 1
+export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
+
+.PHONY: all deps configure build run test bench check-scenes clean
+all: build
+
+deps:
+	@bash tools/install_deps.sh
+
+$(BUILD)/CMakeCache.txt: | deps
+	cmake --preset $(PRESET)
+
+configure: deps $(BUILD)/CMakeCache.txt
+
+build: configure
+	cmake --build --preset $(PRESET) -j $(JOBS)
+
+run: build
+	$(BUILD)/jetsph run $(SCENE) --out $(OUT)
+
+test: build
+	ctest --preset $(PRESET) -j $(JOBS)
+
+bench: build
+	@mkdir -p perf/results/$$(hostname)
+	$(BUILD)/bench/jetsph_bench --benchmark_out=perf/results/$$(hostname)/bench.json --benchmark_out_format=json
+
+check-scenes: build
+	$(BUILD)/jetsph check $$(find cases -name '*.toml' -not -path '*/malformed/*')
+
+clean:
+	rm -rf build out

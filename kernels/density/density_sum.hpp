@@ -1,0 +1,35 @@
+/// @file density_sum.hpp
+/// Kernel sum of the summation density (physics.md §3, E10): wsum_i = Σ_j W_ij, self included,
+/// over every neighbour kind (fluid, wall, buffer). The density itself, ρ_i = C_i m_i wsum_i, is
+/// formed per particle by the density stage once C_i is known.
+#pragma once
+#include <string_view>
+
+#include "core/pair_list.hpp"
+#include "core/real.hpp"
+#include "kernels/common/smoothing_kernel.hpp"
+
+namespace jetsph::kernels {
+
+struct DensitySumStage {
+  static constexpr std::string_view name = "density_sum";
+  // per listed pair: 3 sub, 3 mul + 2 add (r²), compare, sqrt, mul (q), sub, max, 3 mul (t³σ), add
+  static constexpr double flops_per_pair = 15;
+  static constexpr double bytes_per_pair = 3 * sizeof(Real) + sizeof(Index);  // x, y, z of j + index
+  struct Params {
+    KernelKind kernel = KernelKind::cubic_spike;
+    double h = 0;
+  };
+  struct In {
+    const Real *x, *y, *z;
+  };
+  struct Out {
+    Real* wsum;  // [m^-3]
+  };
+  static constexpr double tol = 1e-12;
+};
+
+void density_sum_ref(const DensitySumStage::In& in, const DensitySumStage::Out& out,
+                     const PairListView& list, const DensitySumStage::Params& p);
+
+}  // namespace jetsph::kernels

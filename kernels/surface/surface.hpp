@@ -1,0 +1,229 @@
+/// @file surface.hpp
+/// Contracts of the free-surface / CSF passes (physics.md §4, E17–E25; pass order of §8 steps 3–5
+/// and the surface-tension part of step 8):
+///   pass A  `colour_matrix`       colour c (E17), inverse correction matrix L⁻¹ (E18), surface flag (E19)
+///   pass B  `colour_gradient`     colour gradient g (E20), delta δ (E21), outward normal n̂ (E22),
+///                                 nearest surface particle s(i) and d_i (E16)
+///   pass C1 `curvature`           band curvature κ on B (E23)
+///   pass C2 `curvature_extension` Shepard extension κ^F onto F (E24)
+///   `surface_force`               CSF acceleration F^s_i/m_i on F (E25)
+/// Each stage is a struct in the STYLE.md form (name, flops_per_pair, Params, In, Out, tol) with a
+/// scalar double-precision reference `<stage>_ref` in surface_ref.cpp.
+///
+/// Conventions shared by all stages (physics.md §0, §4):
+/// - Arrays are indexed by particle: local particles [0, list.n_rows) first, then ghosts, then the
+///   padding dummy. Every index that appears in the list must be readable in every In array, so
+///   fields written by an earlier pass (colour, L⁻¹, flag, n̂, κ) must be halo-exchanged to the
+///   ghosts before the next pass. Out arrays are written for rows [0, n_rows) only, once per row.
+/// - The list is full CSR (each i lists all j != i within support + skin). Pairs with
+///   r_ij >= R_c = 3h are skipped before any field of j is read, so padding entries (the far-away
+///   dummy, m = 0) contribute exactly nothing and lane-1 and lane-8 lists give bit-identical output.
+/// - Geometric sums use the nominal volume V⁰_j = m_j/ρ0 (§4), never the current density.
+/// - kind: 0 fluid, 1 wall, 2 buffer (core::Kind). Only fluid rows compute; wall and buffer rows get
+///   neutral values (c = 1, L⁻¹ = I, flag 0, g = 0, δ = 0, n̂ = 0, κ = 0, κ^F = 0, a^s = 0).
+///   Wall and buffer neighbours count as liquid with c⁰ = 1 (§4): they contribute V⁰_j W_ij to c_i,
+///   and their colour is taken as 1 in E20 whatever the colour array holds for them. They are never
+///   flagged and are not in the sets B and F.
+#pragma once
+#include <cstdint>
+#include <string_view>
+
+#include "core/pair_list.hpp"
+#include "core/real.hpp"
+#include "kernels/common/smoothing_kernel.hpp"
+
+namespace jetsph::kernels {
+
+/// Value of d_i (E16) when no flagged surface particle lies within R_c, in units of R_c (finite on
+/// purpose, so SIMD-vs-reference comparisons and HDF5 output stay finite). The nearest index is -1
+/// in that case and the density pass must then use C_i = 1.
+inline constexpr double surface_distance_none_in_rc = 10.0;
+
+// ------------------------------------------------------------------------------------------------
+/// Pass A (physics.md §4 E17–E19, §8 step 3).
+struct ColourMatrixStage {
+  static constexpr std::string_view name = "colour_matrix";
+  /// Counted in surface_ref.cpp for the cubic spike, one pair inside the support, default switches:
+  /// geometry 9 (3 sub, 3 mul + 2 add for r², sqrt), kernel 9 (q, t, W 4, W′ 3; t shared), V⁰ 1,
+  /// colour 2, f = V⁰W′/r 2, f·d 3, L 12 (6 mul + 6 add). The cover vector adds 7 per pair and a
+  /// second sweep of the row (3 sub, 5 for r², 1 compare-free) = 16 more.
+  static constexpr double flops_per_pair = 38;
+  /// Per fluid row: self term 2, cofactor inverse 25 (det 14, 1 div, 6 mul... see surface_ref.cpp).
+  static constexpr double flops_per_particle = 30;
+  struct Params {
+    KernelKind kernel = KernelKind::cubic_spike;
+    double h = 0;            // smoothing length [m] (required, > 0)
+    double rho0 = 1000.0;    // reference density [kg m^-3], V⁰ = m/rho0 (§4)
+    double dx = 0;           // particle spacing [m] (required only with cover_vector)
+    double c_surf = 0.85;    // E19 colour threshold of the surface flag [-]
+    double det_min = 0.05;   // E18: det L below this -> L⁻¹ = I [-]
+    int min_neighbours = 10; // E18: fewer real neighbours (r < R_c) -> L⁻¹ = I
+    bool cover_vector = false;     // E19 alternative: cover-vector test instead of c < c_surf
+    double c_cover = 0.95;         // E19 cover-vector variant: candidate if c < c_cover [-]
+    double cover_radius_dx = 0.75; // E19 cover-vector variant: empty-ball radius [dx]
+  };
+  struct In {
+    const Real *__restrict x, *__restrict y, *__restrict z;  // positions [m]
+    const Real* __restrict m;                                // masses [kg]
+    const std::int32_t* __restrict kind;                     // 0 fluid, 1 wall, 2 buffer
+  };
+  struct Out {
+    Real* colour;   // c_i (E17) [-]
+    /// L_i⁻¹ (E18), symmetric: components xx xy xz yy yz zz [-]
+    Real *Linv_xx, *Linv_xy, *Linv_xz, *Linv_yy, *Linv_yz, *Linv_zz;
+    std::int32_t* surface;  // E19 flag: 1 = free-surface particle
+    Real* det_L = nullptr;  // optional (may be null): det of the uninverted L_i (diagnostics, tests)
+  };
+  /// |simd − ref| <= tol · max|ref| per field (Real = double); L⁻¹ amplifies by up to 1/det_min.
+  static constexpr double tol = 1e-10;
+};
+void colour_matrix_ref(const ColourMatrixStage::In&, const ColourMatrixStage::Out&,
+                       const PairListView&, const ColourMatrixStage::Params&);
+
+// ------------------------------------------------------------------------------------------------
+/// Pass B (physics.md §4 E20–E22, E16; §8 step 4).
+struct ColourGradientStage {
+  static constexpr std::string_view name = "colour_gradient";
+  /// Counted in surface_ref.cpp (cubic spike, pair inside the support, default switches):
+  /// geometry 9, kernel 5 (q, t, W′ 3), V⁰ 1, c_j − c_i 1, s = V⁰Δc W′/r 3, g 6 (3 mul + 3 add).
+  /// The nearest-surface search only compares. literal_normal adds 6 per pair.
+  static constexpr double flops_per_pair = 25;
+  /// Per fluid row: |g|, δ, n = L⁻¹g, |n|, n̂ (about 30).
+  static constexpr double flops_per_particle = 30;
+  struct Params {
+    KernelKind kernel = KernelKind::cubic_spike;
+    double h = 0;             // smoothing length [m] (required, > 0)
+    double rho0 = 1000.0;     // reference density [kg m^-3]
+    double dx = 0;            // particle spacing [m] (required: δ_off = delta_off_dx · dx)
+    double Lambda = 5.0;      // E21 delta scale [-] (paper; = 1/0.194 on the lattice, D5)
+    double n_min_h = 1e-6;    // E22: |n| h below this -> n̂ = 0 [-]
+    double delta_off_dx = 0.5;  // E16 offset δ_off [dx] (D9)
+    /// D5 switch: paper-literal normal n_i = Σ_j V⁰_j (1/c_i + 1/c_j) L_i⁻¹ ∇W_ij, and then
+    /// δ_i = Λ |n_i| (the paper's delta from its normal). g is still output (F uses |g|).
+    bool literal_normal = false;
+  };
+  struct In {
+    const Real *__restrict x, *__restrict y, *__restrict z;  // positions [m]
+    const Real* __restrict m;                                // masses [kg]
+    const std::int32_t* __restrict kind;                     // 0 fluid, 1 wall, 2 buffer
+    const Real* __restrict colour;                           // pass A
+    const Real *__restrict Linv_xx, *__restrict Linv_xy, *__restrict Linv_xz,  // pass A
+        *__restrict Linv_yy, *__restrict Linv_yz, *__restrict Linv_zz;
+    const std::int32_t* __restrict surface;                  // pass A flag
+  };
+  struct Out {
+    Real *gx, *gy, *gz;              // E20 colour gradient [m^-1]
+    Real* delta;                     // E21 δ = Λ|g| [m^-1]
+    Real *n_hat_x, *n_hat_y, *n_hat_z;  // E22 outward unit normal [-] (0 if |n| h <= n_min_h)
+    Real* d_surf;                    // E16 distance to nearest surface particle + δ_off [m]
+    Index* nearest;                  // E16 index s(i) (i itself if flagged; -1 if none within R_c)
+  };
+  /// n̂ normalisation amplifies rounding where |n| is small.
+  static constexpr double tol = 1e-10;
+};
+void colour_gradient_ref(const ColourGradientStage::In&, const ColourGradientStage::Out&,
+                         const PairListView&, const ColourGradientStage::Params&);
+
+// ------------------------------------------------------------------------------------------------
+/// Pass C1 (physics.md §4 E23, D6; §8 step 5).
+struct CurvatureStage {
+  static constexpr std::string_view name = "curvature";
+  /// Counted in surface_ref.cpp (cubic spike, pair inside the support with j ∈ B):
+  /// geometry 9, kernel 5, V⁰W′/r 3, ∇W 3, L⁻¹∇W 15, n̂_j − n̂_i 3, dot 5, accumulate 1.
+  static constexpr double flops_per_pair = 44;
+  struct Params {
+    KernelKind kernel = KernelKind::cubic_spike;
+    double h = 0;           // smoothing length [m] (required, > 0)
+    double rho0 = 1000.0;   // reference density [kg m^-3]
+    double c_band = 0.97;   // E23 band B = {fluid j : c_j < c_band} [-]
+    /// D6 switch: false = paper-literal, κ_i on every fluid i summed over all neighbours j != i
+    /// within the support (wall/buffer neighbours enter with their stored n̂, normally 0).
+    bool band = true;
+  };
+  struct In {
+    const Real *__restrict x, *__restrict y, *__restrict z;
+    const Real* __restrict m;
+    const std::int32_t* __restrict kind;
+    const Real* __restrict colour;                                             // pass A
+    const Real *__restrict Linv_xx, *__restrict Linv_xy, *__restrict Linv_xz,  // pass A
+        *__restrict Linv_yy, *__restrict Linv_yz, *__restrict Linv_zz;
+    const Real *__restrict n_hat_x, *__restrict n_hat_y, *__restrict n_hat_z;  // pass B
+  };
+  struct Out {
+    Real* kappa;  // E23 κ_i [m^-1] (> 0 for convex liquid), 0 outside B
+  };
+  static constexpr double tol = 1e-10;
+};
+void curvature_ref(const CurvatureStage::In&, const CurvatureStage::Out&, const PairListView&,
+                   const CurvatureStage::Params&);
+
+// ------------------------------------------------------------------------------------------------
+/// Pass C2 (physics.md §4 E24, E21 force set; §8 step 5).
+///
+/// Set where κ^F is computed: F = {fluid i : |g_i| h >= F_min} (E21), plus — with
+/// `extend_to_surface` (default on) — every flagged surface particle. Reason: the density
+/// correction (E16, D8/D9) reads κ^F at the nearest *surface* particle s(i), and the two sets are
+/// not nested by construction. On lattice bodies every flagged particle is in F (|g| h ≥ 0.05 in the
+/// surface layer), so this only matters for degenerate clusters; the force (E25) is still applied
+/// on F only (SurfaceForceStage tests F itself). extend_to_surface = false gives E24 literally.
+struct CurvatureExtensionStage {
+  static constexpr std::string_view name = "curvature_extension";
+  /// Counted in surface_ref.cpp (cubic spike, pair inside the support with j ∈ B):
+  /// geometry 9, kernel 6 (q, t, W 4), numerator 2, denominator 1.
+  static constexpr double flops_per_pair = 18;
+  struct Params {
+    KernelKind kernel = KernelKind::cubic_spike;
+    double h = 0;            // smoothing length [m] (required, > 0)
+    double c_band = 0.97;    // E23 band threshold (must match CurvatureStage) [-]
+    double F_min = 0.01;     // E21 force set |g| h >= F_min [-]
+    bool band = true;        // D6 switch (as CurvatureStage): false = average over all fluid j
+    bool extend_to_surface = true;  // also compute κ^F on flagged surface particles (see above)
+  };
+  struct In {
+    const Real *__restrict x, *__restrict y, *__restrict z;
+    const std::int32_t* __restrict kind;
+    const Real* __restrict colour;                          // pass A
+    const std::int32_t* __restrict surface;                 // pass A
+    const Real *__restrict gx, *__restrict gy, *__restrict gz;  // pass B
+    const Real* __restrict kappa;                           // pass C1
+  };
+  struct Out {
+    Real* kappa_F;  // E24 κ^F_i [m^-1]; 0 outside the set or without a B neighbour
+  };
+  static constexpr double tol = 1e-12;
+};
+void curvature_extension_ref(const CurvatureExtensionStage::In&,
+                             const CurvatureExtensionStage::Out&, const PairListView&,
+                             const CurvatureExtensionStage::Params&);
+
+// ------------------------------------------------------------------------------------------------
+/// Surface-tension acceleration (physics.md §4 E25, the CSF term of E26; §8 step 8).
+/// a^s_i = F^s_i / m_i = −σ κ^F_i n̂_i δ_i V_i / m_i = −σ κ^F_i n̂_i δ_i / ρ_i for i ∈ F, else 0.
+/// Per particle (no pair loop): the list only supplies n_rows. The out arrays are OVERWRITTEN
+/// (a_i = a^s_i), not accumulated; a caller that wants the sum adds them to its own arrays.
+struct SurfaceForceStage {
+  static constexpr std::string_view name = "surface_force";
+  static constexpr double flops_per_pair = 0;      // no pair loop
+  static constexpr double flops_per_particle = 12;  // |g|h test 6, coefficient 3, three products 3
+  struct Params {
+    double h = 0;          // smoothing length [m] (required, > 0)
+    double sigma = 0.072;  // surface tension coefficient [N m^-1]
+    double F_min = 0.01;   // E21 force set |g| h >= F_min [-]
+  };
+  struct In {
+    const Real* __restrict rho;    // density [kg m^-3] (V_i = m_i/ρ_i, the current volume)
+    const std::int32_t* __restrict kind;
+    const Real *__restrict gx, *__restrict gy, *__restrict gz;  // pass B
+    const Real* __restrict delta;                               // pass B
+    const Real *__restrict n_hat_x, *__restrict n_hat_y, *__restrict n_hat_z;  // pass B
+    const Real* __restrict kappa_F;                             // pass C2
+  };
+  struct Out {
+    Real *ax, *ay, *az;  // a^s_i [m s^-2], overwritten
+  };
+  static constexpr double tol = 1e-12;
+};
+void surface_force_ref(const SurfaceForceStage::In&, const SurfaceForceStage::Out&,
+                       const PairListView&, const SurfaceForceStage::Params&);
+
+}  // namespace jetsph::kernels

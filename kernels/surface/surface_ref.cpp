@@ -1,0 +1,347 @@
+/// @file surface_ref.cpp
+/// Scalar double-precision references of the free-surface / CSF passes (physics.md §4 E16–E25,
+/// §8 steps 3–5 and 8). One i per row, one j per pair, the equation number beside each sum.
+/// Flop counts in the comments ("[n]") are what surface.hpp's flops_per_pair adds up
+/// (cubic spike; a compare, a select or an integer operation is not counted).
+#include "kernels/surface/surface.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace jetsph::kernels {
+namespace {
+
+constexpr std::int32_t kind_fluid = static_cast<std::int32_t>(Kind::fluid);
+
+void require_h(double h, const char* stage) {
+  if (!(h > 0)) throw std::invalid_argument(std::string(stage) + ": Params::h must be > 0");
+}
+
+/// Pair geometry: d = r_i − r_j and r; returns false (pair skipped) when r >= R_c.
+struct Pair {
+  double dx, dy, dz, r2;
+};
+inline bool inside(double xi, double yi, double zi, double xj, double yj, double zj, double rc2,
+                   Pair& p) {
+  p.dx = xi - xj;  // [3] (with the next two lines)
+  p.dy = yi - yj;
+  p.dz = zi - zj;
+  p.r2 = p.dx * p.dx + p.dy * p.dy + p.dz * p.dz;  // [5]
+  return p.r2 < rc2;
+}
+
+/// Symmetric 3×3 stored as xx xy xz yy yz zz.
+struct Sym {
+  double xx, xy, xz, yy, yz, zz;
+  void apply(double vx, double vy, double vz, double& ox, double& oy, double& oz) const {
+    ox = xx * vx + xy * vy + xz * vz;  // [15] for the three rows
+    oy = xy * vx + yy * vy + yz * vz;
+    oz = xz * vx + yz * vy + zz * vz;
+  }
+};
+
+template <class In>
+Sym load_linv(const In& in, Index i) {
+  return {in.Linv_xx[i], in.Linv_xy[i], in.Linv_xz[i], in.Linv_yy[i], in.Linv_yz[i], in.Linv_zz[i]};
+}
+
+// ---------------------------------------------------------------- pass A: E17, E18, E19
+template <KernelKind K>
+void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out,
+                        const PairListView& list, const ColourMatrixStage::Params& prm) {
+  const Kernel<K> ker(prm.h);
+  const double rc = ker.support(), rc2 = rc * rc;
+  const double inv_rho0 = 1.0 / prm.rho0;
+  const double w0 = ker.W(0.0);
+  const double cover_r2 = (prm.cover_radius_dx * prm.dx) * (prm.cover_radius_dx * prm.dx);
+
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    if (in.kind[i] != kind_fluid) {  // wall / buffer rows: neutral (§4: they count as liquid)
+      out.colour[i] = 1;
+      out.Linv_xx[i] = 1; out.Linv_xy[i] = 0; out.Linv_xz[i] = 0;
+      out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
+      out.surface[i] = 0;
+      if (out.det_L) out.det_L[i] = 1;
+      continue;
+    }
+    const double xi = in.x[i], yi = in.y[i], zi = in.z[i];
+    double c = double(in.m[i]) * inv_rho0 * w0;  // E17 self term
+    double lxx = 0, lxy = 0, lxz = 0, lyy = 0, lyz = 0, lzz = 0;
+    double bx = 0, by = 0, bz = 0;  // E19 cover vector Σ e_ij
+    int n_real = 0;
+    for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      const Index j = list.neighbours[k];
+      Pair p;
+      if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
+      const double r = std::sqrt(p.r2);                                              // [1]
+      const double v0 = double(in.m[j]) * inv_rho0;                                  // [1]
+      c += v0 * ker.W(r);  // E17, all kinds count as liquid  [2] + W [6: q, t, 4]
+      if (r > 0) {
+        // ∇_i W_ij = W′ e_ij, e_ij = d/r; (r_j − r_i) = −d, so L += V⁰ |W′|/r d ⊗ d  (E18)
+        const double f = -v0 * ker.dW(r) / r;  // [2] + W′ [3]  (sign flip folded into the store)
+        const double fx = f * p.dx, fy = f * p.dy, fz = f * p.dz;  // [3]
+        lxx += fx * p.dx; lxy += fx * p.dy; lxz += fx * p.dz;      // [12] for the six
+        lyy += fy * p.dy; lyz += fy * p.dz; lzz += fz * p.dz;
+        if (prm.cover_vector) {
+          const double inv_r = 1.0 / r;  // E19 alternative: b_i = Σ_j e_ij  [7]
+          bx += p.dx * inv_r; by += p.dy * inv_r; bz += p.dz * inv_r;
+        }
+      }
+      if (in.m[j] > 0) ++n_real;
+    }
+    // E18: inverse by cofactors in double; identity if (nearly) singular or too few neighbours.
+    const double cxx = lyy * lzz - lyz * lyz;
+    const double cxy = lxz * lyz - lxy * lzz;
+    const double cxz = lxy * lyz - lxz * lyy;
+    const double det = lxx * cxx + lxy * cxy + lxz * cxz;
+    if (det < prm.det_min || n_real < prm.min_neighbours) {
+      out.Linv_xx[i] = 1; out.Linv_xy[i] = 0; out.Linv_xz[i] = 0;
+      out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
+    } else {
+      const double inv = 1.0 / det;
+      out.Linv_xx[i] = Real(cxx * inv);
+      out.Linv_xy[i] = Real(cxy * inv);
+      out.Linv_xz[i] = Real(cxz * inv);
+      out.Linv_yy[i] = Real((lxx * lzz - lxz * lxz) * inv);
+      out.Linv_yz[i] = Real((lxy * lxz - lxx * lyz) * inv);
+      out.Linv_zz[i] = Real((lxx * lyy - lxy * lxy) * inv);
+    }
+    if (out.det_L) out.det_L[i] = Real(det);
+    out.colour[i] = Real(c);
+
+    // E19 surface flag.
+    std::int32_t flag = c < prm.c_surf ? 1 : 0;
+    if (prm.cover_vector) {
+      const double bn = std::sqrt(bx * bx + by * by + bz * bz);
+      if (c >= prm.c_cover) {
+        flag = 0;
+      } else if (bn * rc > 1e-9) {
+        // Probe point r_i + dx b/|b|: surface if no neighbour (any kind) within cover_radius.
+        const double s = prm.dx / bn;
+        const double px = xi + s * bx, py = yi + s * by, pz = zi + s * bz;
+        flag = 1;
+        for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+          const Index j = list.neighbours[k];
+          Pair q;
+          if (j == i || in.m[j] <= 0) continue;
+          if (inside(px, py, pz, in.x[j], in.y[j], in.z[j], cover_r2, q)) {
+            flag = 0;
+            break;
+          }
+        }
+      }
+      // |b| ≈ 0 (no direction: isolated particle or a perfectly symmetric cluster): keep the
+      // colour criterion c < c_surf decided above.
+    }
+    out.surface[i] = flag;
+  }
+}
+
+// ---------------------------------------------------------------- pass B: E20, E21, E22, E16
+template <KernelKind K>
+void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
+                          const PairListView& list, const ColourGradientStage::Params& prm) {
+  const Kernel<K> ker(prm.h);
+  const double rc = ker.support(), rc2 = rc * rc;
+  const double inv_rho0 = 1.0 / prm.rho0;
+  const double delta_off = prm.delta_off_dx * prm.dx;
+  const double d_none = surface_distance_none_in_rc * rc;
+
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    if (in.kind[i] != kind_fluid) {
+      out.gx[i] = 0; out.gy[i] = 0; out.gz[i] = 0;
+      out.delta[i] = 0;
+      out.n_hat_x[i] = 0; out.n_hat_y[i] = 0; out.n_hat_z[i] = 0;
+      out.d_surf[i] = Real(d_none);
+      out.nearest[i] = -1;
+      continue;
+    }
+    const double xi = in.x[i], yi = in.y[i], zi = in.z[i];
+    const double ci = in.colour[i];
+    double gx = 0, gy = 0, gz = 0;
+    double lx = 0, ly = 0, lz = 0;  // D5 literal: Σ V⁰ (1/c_i + 1/c_j) ∇W_ij (L⁻¹ applied after)
+    // E16: nearest flagged surface particle; i itself at distance 0 when flagged.
+    Index s = in.surface[i] ? i : Index(-1);
+    double s_r2 = in.surface[i] ? 0.0 : std::numeric_limits<double>::infinity();
+    for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      const Index j = list.neighbours[k];
+      Pair p;
+      if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
+      const bool fluid_j = in.kind[j] == kind_fluid;
+      if (fluid_j && in.surface[j] && (p.r2 < s_r2 || (p.r2 == s_r2 && j < s))) {
+        s = j;  // ties broken by index: independent of the order and padding of the row
+        s_r2 = p.r2;
+      }
+      if (p.r2 == 0) continue;
+      const double r = std::sqrt(p.r2);                 // [1]
+      const double v0 = double(in.m[j]) * inv_rho0;     // [1]
+      const double cj = fluid_j ? double(in.colour[j]) : 1.0;  // §4: walls/buffer c⁰ = 1
+      const double dwr = ker.dW(r) / r;                 // [1] + W′ [5: q, t, 3]
+      const double sc = v0 * (cj - ci) * dwr;           // E20  [3]
+      gx += sc * p.dx; gy += sc * p.dy; gz += sc * p.dz;  // ∇W_ij = W′/r d  [6]
+      if (prm.literal_normal) {
+        const double sl = v0 * (1.0 / ci + 1.0 / cj) * dwr;  // D5  [not in the default count]
+        lx += sl * p.dx; ly += sl * p.dy; lz += sl * p.dz;
+      }
+    }
+    const Sym Li = load_linv(in, i);
+    double nx, ny, nz;
+    if (prm.literal_normal) {
+      Li.apply(lx, ly, lz, nx, ny, nz);  // D5: n = Σ V⁰ (1/c_i + 1/c_j) L⁻¹∇W_ij
+    } else {
+      Li.apply(gx, gy, gz, nx, ny, nz);  // E22: n = L⁻¹ g (points into the liquid)
+    }
+    const double gn = std::sqrt(gx * gx + gy * gy + gz * gz);
+    const double nn = std::sqrt(nx * nx + ny * ny + nz * nz);
+    out.gx[i] = Real(gx); out.gy[i] = Real(gy); out.gz[i] = Real(gz);
+    out.delta[i] = Real(prm.Lambda * (prm.literal_normal ? nn : gn));  // E21 (D5 literal: Λ|n|)
+    if (nn * prm.h > prm.n_min_h) {
+      const double inv = -1.0 / nn;  // E22: outward n̂ = −n/|n|
+      out.n_hat_x[i] = Real(nx * inv); out.n_hat_y[i] = Real(ny * inv); out.n_hat_z[i] = Real(nz * inv);
+    } else {
+      out.n_hat_x[i] = 0; out.n_hat_y[i] = 0; out.n_hat_z[i] = 0;
+    }
+    if (s >= 0) {
+      out.d_surf[i] = Real(std::sqrt(s_r2) + delta_off);  // E16 (D9 offset)
+    } else {
+      out.d_surf[i] = Real(d_none);
+    }
+    out.nearest[i] = s;
+  }
+}
+
+// ---------------------------------------------------------------- pass C1: E23 (D6)
+template <KernelKind K>
+void curvature_impl(const CurvatureStage::In& in, const CurvatureStage::Out& out,
+                    const PairListView& list, const CurvatureStage::Params& prm) {
+  const Kernel<K> ker(prm.h);
+  const double rc = ker.support(), rc2 = rc * rc;
+  const double inv_rho0 = 1.0 / prm.rho0;
+  auto in_band = [&](Index j) {
+    return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
+  };
+
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    if (!in_band(i)) {  // κ = 0 outside B (and on wall / buffer rows)
+      out.kappa[i] = 0;
+      continue;
+    }
+    const double xi = in.x[i], yi = in.y[i], zi = in.z[i];
+    const double nxi = in.n_hat_x[i], nyi = in.n_hat_y[i], nzi = in.n_hat_z[i];
+    const Sym Li = load_linv(in, i);
+    double kappa = 0;
+    for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      const Index j = list.neighbours[k];
+      Pair p;
+      if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
+      if (p.r2 == 0) continue;
+      if (prm.band && !in_band(j)) continue;  // E23: j ∈ B; D6 literal: all neighbours
+      const double r = std::sqrt(p.r2);                           // [1]
+      const double f = double(in.m[j]) * inv_rho0 * ker.dW(r) / r;  // [3] + W′ [5]
+      double ax, ay, az;
+      Li.apply(f * p.dx, f * p.dy, f * p.dz, ax, ay, az);          // V⁰ L⁻¹∇W_ij  [3] + [15]
+      kappa += (in.n_hat_x[j] - nxi) * ax + (in.n_hat_y[j] - nyi) * ay +
+               (in.n_hat_z[j] - nzi) * az;                         // E23  [3] + [5] + [1]
+    }
+    out.kappa[i] = Real(kappa);
+  }
+}
+
+// ---------------------------------------------------------------- pass C2: E24
+template <KernelKind K>
+void curvature_extension_impl(const CurvatureExtensionStage::In& in,
+                              const CurvatureExtensionStage::Out& out, const PairListView& list,
+                              const CurvatureExtensionStage::Params& prm) {
+  const Kernel<K> ker(prm.h);
+  const double rc = ker.support(), rc2 = rc * rc;
+  const double w0 = ker.W(0.0);
+  const double g_min2 = (prm.F_min / prm.h) * (prm.F_min / prm.h);
+  auto in_band = [&](Index j) {
+    return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
+  };
+
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    const double g2 = double(in.gx[i]) * in.gx[i] + double(in.gy[i]) * in.gy[i] +
+                      double(in.gz[i]) * in.gz[i];
+    const bool in_F = in.kind[i] == kind_fluid &&
+                      (g2 >= g_min2 || (prm.extend_to_surface && in.surface[i] != 0));
+    if (!in_F) {
+      out.kappa_F[i] = 0;
+      continue;
+    }
+    const double xi = in.x[i], yi = in.y[i], zi = in.z[i];
+    double num = 0, den = 0;
+    if (in_band(i)) {  // self term W(0) κ_i
+      num = w0 * in.kappa[i];
+      den = w0;
+    }
+    for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      const Index j = list.neighbours[k];
+      Pair p;
+      if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
+      if (!in_band(j)) continue;
+      const double w = ker.W(std::sqrt(p.r2));  // [1] + W [6]
+      num += w * in.kappa[j];                   // E24  [2]
+      den += w;                                 // [1]
+    }
+    out.kappa_F[i] = Real(den > 0 ? num / den : 0.0);
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- public entry points
+void colour_matrix_ref(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out,
+                       const PairListView& list, const ColourMatrixStage::Params& prm) {
+  require_h(prm.h, "colour_matrix");
+  if (prm.cover_vector && !(prm.dx > 0))
+    throw std::invalid_argument("colour_matrix: Params::dx must be > 0 with cover_vector");
+  with_kernel(prm.kernel, [&]<KernelKind K>() { colour_matrix_impl<K>(in, out, list, prm); });
+}
+
+void colour_gradient_ref(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
+                         const PairListView& list, const ColourGradientStage::Params& prm) {
+  require_h(prm.h, "colour_gradient");
+  with_kernel(prm.kernel, [&]<KernelKind K>() { colour_gradient_impl<K>(in, out, list, prm); });
+}
+
+void curvature_ref(const CurvatureStage::In& in, const CurvatureStage::Out& out,
+                   const PairListView& list, const CurvatureStage::Params& prm) {
+  require_h(prm.h, "curvature");
+  with_kernel(prm.kernel, [&]<KernelKind K>() { curvature_impl<K>(in, out, list, prm); });
+}
+
+void curvature_extension_ref(const CurvatureExtensionStage::In& in,
+                             const CurvatureExtensionStage::Out& out, const PairListView& list,
+                             const CurvatureExtensionStage::Params& prm) {
+  require_h(prm.h, "curvature_extension");
+  with_kernel(prm.kernel,
+              [&]<KernelKind K>() { curvature_extension_impl<K>(in, out, list, prm); });
+}
+
+void surface_force_ref(const SurfaceForceStage::In& in, const SurfaceForceStage::Out& out,
+                       const PairListView& list, const SurfaceForceStage::Params& prm) {
+  require_h(prm.h, "surface_force");
+  const double g_min2 = (prm.F_min / prm.h) * (prm.F_min / prm.h);
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    const double g2 = double(in.gx[i]) * in.gx[i] + double(in.gy[i]) * in.gy[i] +
+                      double(in.gz[i]) * in.gz[i];  // [5]
+    double a = 0;
+    if (in.kind[i] == kind_fluid && g2 >= g_min2) {
+      // E25: F^s = −σ κ^F n̂ δ V_i with V_i = m_i/ρ_i, so F^s/m_i = −σ κ^F δ/ρ_i n̂  [3]
+      a = -prm.sigma * double(in.kappa_F[i]) * double(in.delta[i]) / double(in.rho[i]);
+    }
+    out.ax[i] = Real(a * in.n_hat_x[i]);  // [3] for the three
+    out.ay[i] = Real(a * in.n_hat_y[i]);
+    out.az[i] = Real(a * in.n_hat_z[i]);
+  }
+}
+
+}  // namespace jetsph::kernels

@@ -1,0 +1,29 @@
+/// @file progress.hpp
+/// Progress of a run: a single updating line on a terminal (physical time, step, dt, particles,
+/// steps/s, ETA), plain periodic lines otherwise (logs, CI).
+#pragma once
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+namespace jetsph {
+
+class Progress {
+ public:
+  /// `interval_s`: wall seconds between lines when not on a terminal.
+  Progress(std::FILE* out, double end_time, double interval_s);
+  void update(double t, long long step, double dt, long long particles, bool force = false);
+  void finish(double t, long long step, long long particles);
+  double elapsed() const;
+
+ private:
+  std::string line(double t, long long step, double dt, long long particles) const;
+  std::FILE* out_;
+  bool tty_;
+  double end_time_, interval_;
+  std::chrono::steady_clock::time_point start_, last_;
+  long long last_step_ = 0;
+  double rate_ = 0;  // steps per wall second, smoothed
+};
+
+}  // namespace jetsph

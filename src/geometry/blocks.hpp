@@ -1,0 +1,45 @@
+/// @file blocks.hpp
+/// Initial particles from simple solids, [[geometry.block]] in a scene. Sites are the cell-centred
+/// cubic lattice x = (i + ½) dx (physics.md §7.1); a site takes the kind of the LAST block that
+/// contains it, so a tank is a wall box with a fluid (or empty) box inside it. kind = "empty"
+/// carves sites out. The jet geometry of §7.1 is built by its own builder on the same lattice.
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/real.hpp"
+#include "particles/particle_store.hpp"
+
+namespace jetsph::scene {
+class Scene;
+}
+
+namespace jetsph::geometry {
+
+enum class Shape { box, sphere, cylinder, ellipsoid };
+
+struct Block {
+  int kind = 0;                         // Kind value, or -1 for empty
+  Shape shape = Shape::box;
+  std::array<double, 3> lo{}, hi{};     // box corners [m]
+  std::array<double, 3> center{};       // sphere, cylinder, ellipsoid centre [m]
+  double radius = 0, inner_radius = 0;  // sphere/cylinder [m]; inner_radius > 0 makes a tube
+  int axis = 2;                         // cylinder axis (0 x, 1 y, 2 z)
+  std::array<double, 2> extent{};       // cylinder extent along its axis [m]
+  std::array<double, 3> semi_axes{};    // ellipsoid [m]
+  std::array<double, 3> velocity{};     // initial velocity [m s^-1]
+  bool contains(const std::array<double, 3>& x) const;
+  /// Bounding box of the solid.
+  void bounds(std::array<double, 3>& lo_out, std::array<double, 3>& hi_out) const;
+};
+
+/// Reads [[geometry.block]]; throws InputError naming the block and key on a bad entry.
+std::vector<Block> read_blocks(scene::Scene& scene);
+
+/// Appends one particle per lattice site inside the union of the blocks (last block wins), with
+/// mass m, density rho0, the block's velocity and kind. Returns the number added.
+Index fill_lattice(particles::ParticleStore& store, const std::vector<Block>& blocks, double dx,
+                   double mass, double rho0);
+
+}  // namespace jetsph::geometry

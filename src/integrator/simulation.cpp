@@ -1,0 +1,388 @@
+/// @file simulation.cpp
+/// Kick-drift-kick (E32), time step (E33), sound speed (E4) and the per-step order of §8.
+#include "integrator/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "geometry/blocks.hpp"
+#include "io/snapshot.hpp"
+#include "kernels/density/density_sum.hpp"
+#include "kernels/momentum/momentum.hpp"
+#include "scene/scene.hpp"
+
+namespace jetsph::integrator {
+
+using particles::Field;
+using scene::Range;
+constexpr auto kFluid = static_cast<std::int32_t>(Kind::fluid);
+constexpr auto kWall = static_cast<std::int32_t>(Kind::wall);
+
+namespace {
+
+RunParams read_run(scene::Scene& scene) {
+  RunParams r;
+  auto t = scene.table("run", "length of the run and its reporting");
+  r.end_time = t.require_real("end_time", "s", Range::positive(), "physical time to simulate");
+  r.output_interval = t.get_real("output_interval", r.end_time / 10, "s", Range::non_negative(),
+                                 "physical time between snapshots (0: first and last only)");
+  r.max_steps = t.get_int("max_steps", 0, Range::non_negative(), "stop after this many steps (0: no limit)");
+  r.progress_interval = t.get_real("progress_interval", 5.0, "s (wall)", Range::positive(),
+                                   "wall time between progress lines when the output is not a terminal");
+  r.rho_bound = t.get_real("density_bound", 0.2, "-", Range::open_closed(0.0, 1.0),
+                           "stop with an error when a fluid density leaves rho0 (1 ± this)");
+  return r;
+}
+
+neighbours::Box read_box(scene::Scene& scene) {
+  auto t = scene.table("domain");
+  neighbours::Box b;
+  const auto lo = t.require_vec3("lo", "m", "lower corner of the simulated box");
+  const auto hi = t.require_vec3("hi", "m", "upper corner of the simulated box; particles leaving it are removed");
+  b.periodic = t.get_bool3("periodic", {false, false, false}, "periodic axes [x, y, z]");
+  for (int k = 0; k < 3; ++k) {
+    if (hi[k] <= lo[k]) t.fail("hi", fmt::format("upper corner must exceed the lower corner on axis {}", "xyz"[k]));
+    b.lo[k] = lo[k];
+    b.hi[k] = hi[k];
+  }
+  return b;
+}
+
+}  // namespace
+
+Simulation::Simulation(scene::Scene& scene)
+    : model_(physics::Model::from_scene(scene)),
+      run_(read_run(scene)),
+      box_(read_box(scene)),
+      effects_(physics::make_effects(scene, model_)),
+      store_([&](std::string_view owner) { return physics::effect_enabled(scene, owner); }) {
+  for (const auto& e : effects_) walls_on_ = walls_on_ || e->name() == "walls";
+
+  // E4: artificial sound speed, unless set.
+  if (model_.sound_speed_set > 0) {
+    model_.eos.cs = model_.sound_speed_set;
+  } else {
+    const double V0 = model_.v_ref, L0 = model_.length_ref, d = model_.delta;
+    double cs2 = V0 * V0 / d;
+    if (L0 > 0) cs2 = std::max(cs2, model_.mu / model_.eos.rho0 * V0 / (L0 * d));
+    for (const auto& e : effects_) cs2 = std::max(cs2, e->sound_speed_sq(model_));
+    if (!(cs2 > 0))
+      scene.table("fluid").fail("sound_speed", "E4 gives c_s = 0: set sound_speed or v_ref/length_ref");
+    model_.eos.cs = std::sqrt(cs2);
+  }
+
+  // Initial particles.
+  const auto blocks = geometry::read_blocks(scene);
+  geometry::fill_lattice(store_, blocks, model_.dx, model_.mass, model_.eos.rho0);
+  auto geo = scene.table("geometry");
+  if (store_.n_local() == 0) geo.fail("block", "the blocks contain no lattice site");
+  const std::int32_t* kind = store_.kind();
+  const auto r = store_.r();
+  bool has_boundary = false;
+  for (Index i = 0; i < store_.n_local(); ++i) {
+    has_boundary = has_boundary || kind[i] != kFluid;
+    const double x[3] = {r.x[i], r.y[i], r.z[i]};
+    for (int k = 0; k < 3; ++k)
+      if (x[k] < box_.lo[k] || x[k] >= box_.hi[k])
+        scene.table("domain").fail("hi", fmt::format("the box [lo, hi) does not contain the particle at "
+                                                     "({:.4g}, {:.4g}, {:.4g}) m", x[0], x[1], x[2]));
+  }
+  if (has_boundary && !walls_on_)
+    geo.fail("block", "wall or buffer particles need the [walls] table (generalized wall BC, §6)");
+  const double r_list = model_.support + model_.skin;
+  for (int k = 0; k < 3; ++k)
+    if (box_.periodic[k] && box_.hi[k] - box_.lo[k] < 2 * r_list)
+      scene.table("domain").fail("periodic", fmt::format("a periodic axis needs a box of at least 2 (R_c + skin) = "
+                                                         "{:.4g} m", 2 * r_list));
+  if (model_.dt_fixed > 0 && model_.dt_fixed > stable_dt())
+    scene.table("time_step").fail("fixed", fmt::format("fixed step {:.4g} s exceeds the E33 bound {:.4g} s",
+                                                       model_.dt_fixed, stable_dt()));
+
+  search_ = std::make_unique<neighbours::NeighbourSearch>(
+      neighbours::Params{model_.support, model_.skin, 1, true}, box_);
+  for (Index i = 0; i < store_.n_local(); ++i)
+    if (kind[i] == kFluid) budget_.initial += store_.m()[i];
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::schema(scene::Scene& scene) {
+  physics::Model::from_scene(scene);
+  read_run(scene);
+  read_box(scene);
+  physics::make_effects(scene, physics::Model{});
+  geometry::read_blocks(scene);
+}
+
+physics::StepContext Simulation::context() {
+  return physics::StepContext{store_, *search_, model_, timers_, time_, dt_};
+}
+
+double Simulation::stable_dt() const {
+  // E33 with v_m = max(v_ref, max |v|) (D22).
+  double vmax2 = 0;
+  const auto v = const_cast<particles::ParticleStore&>(store_).v();
+  const std::int32_t* kind = const_cast<particles::ParticleStore&>(store_).kind();
+  const Index n = store_.n_local();
+#pragma omp parallel for reduction(max : vmax2) schedule(static)
+  for (Index i = 0; i < n; ++i)
+    if (kind[i] == kFluid)
+      vmax2 = std::max(vmax2, double(v.x[i]) * v.x[i] + double(v.y[i]) * v.y[i] + double(v.z[i]) * v.z[i]);
+  const double vm = std::max(model_.v_ref, std::sqrt(vmax2));
+  double dt = model_.cfl_acoustic * model_.h / (model_.eos.cs + vm);
+  if (model_.mu > 0) dt = std::min(dt, model_.cfl_viscous * model_.eos.rho0 * model_.h * model_.h / model_.mu);
+  for (const auto& e : effects_) dt = std::min(dt, e->dt_bound(model_));
+  return dt;
+}
+
+void Simulation::rebuild_lists() {
+  ScopedTimer t(timers_, timers_.id("neighbours"));
+  // Remove particles that left the box on a non-periodic axis (§7.3 stray particles).
+  search_->wrap_positions(store_);
+  const Index n = store_.n_local();
+  const auto r = store_.r();
+  std::vector<char> keep(n, 1);
+  bool any = false;
+  for (Index i = 0; i < n; ++i) {
+    const double x[3] = {r.x[i], r.y[i], r.z[i]};
+    for (int k = 0; k < 3; ++k)
+      if (!box_.periodic[k] && (x[k] < box_.lo[k] || x[k] >= box_.hi[k])) keep[i] = 0;
+    if (!keep[i]) {
+      any = true;
+      if (store_.kind()[i] == kFluid) {
+        budget_.removed += store_.m()[i];
+        budget_.n_removed += 1;
+      }
+    }
+  }
+  if (any) store_.compact(keep);
+  search_->rebuild(store_);
+}
+
+void Simulation::compute_forces() {
+  auto ctx = context();
+  auto& s = store_;
+  const Index n = s.n_local();
+  const auto r = s.r(), v = s.v(), a = s.a(), b = s.b();
+  std::int32_t* kind = s.kind();
+
+  // Body acceleration b_i (gravity, vibration): needed by the wall extrapolation (E28) and E26.
+  {
+    ScopedTimer t(timers_, timers_.id("body_force"));
+    std::fill_n(b.x, n, Real(0));
+    std::fill_n(b.y, n, Real(0));
+    std::fill_n(b.z, n, Real(0));
+    for (auto& e : effects_) e->add_body_acceleration(ctx);
+    search_->refresh_ghosts(s, Field::b);
+  }
+  // C_i = 1 (E11) unless the free-surface correction, run in before_density, sets it.
+  std::fill_n(s.corr(), n, Real(1));
+  // Passes A–C (free surface, normals, curvature).
+  for (auto& e : effects_) e->before_density(ctx);
+
+  // Step 6 of §8: ρ_i = C_i m_i Σ_j W_ij (E10), p_i (E3), fluid particles.
+  {
+    ScopedTimer t(timers_, timers_.id(kernels::DensitySumStage::name));
+    kernels::density_sum_ref({r.x, r.y, r.z}, {s.wsum()}, search_->list(), {model_.kernel, model_.h});
+  }
+  {
+    ScopedTimer t(timers_, timers_.id("eos"));
+    const Real* wsum = s.wsum();
+    const Real* corr = s.corr();
+    const Real* m = s.m();
+    Real* rho = s.rho();
+    Real* p = s.p();
+    const auto& eos = model_.eos;
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      if (kind[i] != kFluid) continue;
+      rho[i] = Real(double(corr[i]) * m[i] * wsum[i]);
+      p[i] = Real(eos.pressure(rho[i]));
+    }
+    search_->refresh_ghosts(s, Field::rho);
+    search_->refresh_ghosts(s, Field::p);
+  }
+  // Pass D: walls and buffer.
+  for (auto& e : effects_) e->boundary(ctx);
+
+  // Pass E: momentum (E26) + body force, then surface force.
+  {
+    ScopedTimer t(timers_, timers_.id(kernels::MomentumStage::name));
+    const auto u = walls_on_ ? s.v_wall() : v;
+    kernels::momentum_ref({r.x, r.y, r.z, v.x, v.y, v.z, u.x, u.y, u.z, s.m(), s.rho(), s.p(), kind},
+                          {a.x, a.y, a.z}, search_->list(), {model_.kernel, model_.h, model_.mu});
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      if (kind[i] != kFluid) continue;
+      a.x[i] += b.x[i];
+      a.y[i] += b.y[i];
+      a.z[i] += b.z[i];
+    }
+  }
+  for (auto& e : effects_) e->add_force(ctx);
+  forces_ready_ = true;
+}
+
+void Simulation::check_state() const {
+  // Blow-up diagnosis: a NaN or a fluid density out of bounds stops the run with the culprit.
+  auto& s = const_cast<particles::ParticleStore&>(store_);
+  const Index n = s.n_local();
+  const Real* rho = s.rho();
+  const auto a = s.a(), r = s.r();
+  const std::int32_t* kind = s.kind();
+  const double lo = model_.eos.rho0 * (1 - run_.rho_bound), hi = model_.eos.rho0 * (1 + run_.rho_bound);
+  Index bad = -1;
+#pragma omp parallel for reduction(max : bad) schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    if (kind[i] != kFluid) continue;
+    const bool finite = std::isfinite(a.x[i]) && std::isfinite(a.y[i]) && std::isfinite(a.z[i]) &&
+                        std::isfinite(r.x[i]) && std::isfinite(r.y[i]) && std::isfinite(r.z[i]);
+    if (!finite || !(rho[i] >= lo && rho[i] <= hi)) bad = std::max(bad, i);
+  }
+  if (bad >= 0)
+    throw RunError(fmt::format("step {} t = {:.6e} s: fluid particle id {} at ({:.4e}, {:.4e}, {:.4e}) m has "
+                               "rho = {:.6g} kg/m^3 (bounds {:.6g}..{:.6g}), a = ({:.3e}, {:.3e}, {:.3e}) m/s^2",
+                               step_, time_, s.id()[bad], r.x[bad], r.y[bad], r.z[bad], rho[bad], lo, hi,
+                               a.x[bad], a.y[bad], a.z[bad]));
+}
+
+void Simulation::step() {
+  auto& s = store_;
+  if (!forces_ready_) {
+    rebuild_lists();
+    compute_forces();
+    check_state();
+  }
+  dt_ = model_.dt_fixed > 0 ? model_.dt_fixed : stable_dt();
+  const Index n = s.n_local();
+  const auto r = s.r(), v = s.v(), a = s.a();
+  const std::int32_t* kind = s.kind();
+  const Real half = Real(0.5 * dt_), full = Real(dt_);
+  {
+    ScopedTimer t(timers_, timers_.id("kick_drift"));
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      if (kind[i] == kWall) continue;
+      if (kind[i] == kFluid) {  // E32: first kick; buffer velocities are prescribed
+        v.x[i] += half * a.x[i];
+        v.y[i] += half * a.y[i];
+        v.z[i] += half * a.z[i];
+      }
+      r.x[i] += full * v.x[i];  // drift (buffer advanced exactly, §7.2)
+      r.y[i] += full * v.y[i];
+      r.z[i] += full * v.z[i];
+    }
+  }
+  time_ += dt_;
+  ++step_;
+  {
+    auto ctx = context();
+    for (auto& e : effects_) e->after_drift(ctx, budget_);
+  }
+  if (search_->needs_rebuild(s) || s.n_ghost() != static_cast<Index>(search_->ghost_source().size())) {
+    rebuild_lists();
+  } else {
+    ScopedTimer t(timers_, timers_.id("ghosts"));
+    search_->update_ghosts(s, particles::HALO);
+  }
+  compute_forces();
+  {
+    ScopedTimer t(timers_, timers_.id("kick_drift"));
+    const Index n1 = s.n_local();
+    const auto v1 = s.v(), a1 = s.a();
+    const std::int32_t* kind1 = s.kind();
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n1; ++i) {
+      if (kind1[i] != kFluid) continue;
+      v1.x[i] += half * a1.x[i];  // E32: second kick
+      v1.y[i] += half * a1.y[i];
+      v1.z[i] += half * a1.z[i];
+    }
+  }
+  check_state();
+}
+
+void Simulation::run(io::SnapshotWriter* writer, Progress* progress) {
+  if (!forces_ready_) {
+    rebuild_lists();
+    compute_forces();
+    check_state();
+  }
+  const int io_id = timers_.id("output");
+  auto snapshot = [&] {
+    if (!writer) return;
+    ScopedTimer t(timers_, io_id);
+    writer->write(store_, time_, step_);
+  };
+  snapshot();
+  double next_out = run_.output_interval > 0 ? time_ + run_.output_interval : run_.end_time;
+  // A step never lands more than this far past the end (floating-point slack of the time sum).
+  const double eps = 1e-9 * run_.end_time;
+  while (time_ < run_.end_time - eps && (run_.max_steps == 0 || step_ < run_.max_steps)) {
+    step();
+    if (progress) progress->update(time_, step_, dt_, store_.n_local());
+    if (time_ >= next_out - eps && time_ < run_.end_time - eps) {
+      snapshot();
+      while (next_out <= time_ + eps) next_out += run_.output_interval;
+    }
+  }
+  snapshot();
+  if (progress) progress->finish(time_, step_, store_.n_local());
+}
+
+Diagnostics Simulation::diagnostics() {
+  Diagnostics d;
+  auto& s = store_;
+  const Index n = s.n_local();
+  const std::int32_t* kind = s.kind();
+  const auto v = s.v();
+  const Real *m = s.m(), *rho = s.rho();
+  double mass = 0, ke = 0, vmax = 0, rmin = 1e300, rmax = -1e300;
+  long long nf = 0, nw = 0, nb = 0;
+#pragma omp parallel for schedule(static) reduction(+ : mass, ke, nf, nw, nb) reduction(max : vmax, rmax) \
+    reduction(min : rmin)
+  for (Index i = 0; i < n; ++i) {
+    if (kind[i] == kWall) { ++nw; continue; }
+    if (kind[i] != kFluid) { ++nb; continue; }
+    ++nf;
+    const double v2 = double(v.x[i]) * v.x[i] + double(v.y[i]) * v.y[i] + double(v.z[i]) * v.z[i];
+    mass += m[i];
+    ke += 0.5 * m[i] * v2;
+    vmax = std::max(vmax, std::sqrt(v2));
+    rmin = std::min(rmin, double(rho[i]));
+    rmax = std::max(rmax, double(rho[i]));
+  }
+  d.n_fluid = nf, d.n_wall = nw, d.n_buffer = nb;
+  d.mass_fluid = mass, d.kinetic_energy = ke, d.max_speed = vmax;
+  d.rho_min = nf ? rmin : 0, d.rho_max = nf ? rmax : 0;
+  return d;
+}
+
+std::string Simulation::describe() const {
+  std::string names;
+  for (const auto& e : effects_) names += (names.empty() ? "" : ", ") + std::string(e->name());
+  auto& s = const_cast<particles::ParticleStore&>(store_);
+  long long nf = 0, nw = 0, nb = 0;
+  for (Index i = 0; i < s.n_local(); ++i) {
+    const auto k = static_cast<Kind>(s.kind()[i]);
+    (k == Kind::fluid ? nf : k == Kind::wall ? nw : nb) += 1;
+  }
+  return fmt::format(
+      "resolution   dx = {:.4g} m, h = {:.4g} m, R_c = {:.4g} m, skin = {:.4g} m, kernel {}\n"
+      "lattice sum  S~ = {:.6f}, particle mass m = {:.6g} kg\n"
+      "fluid        rho0 = {:g} kg/m^3, mu = {:g} Pa s, c_s = {:.4g} m/s, gamma = {:g}\n"
+      "time step    {:.4g} s (E33{}), end time {:.4g} s\n"
+      "effects      {}\n"
+      "particles    {} fluid, {} wall, {} buffer ({} total)\n",
+      model_.dx, model_.h, model_.support, model_.skin, kernels::kernel_name(model_.kernel), model_.lattice_sum,
+      model_.mass, model_.eos.rho0, model_.mu, model_.eos.cs, model_.eos.gamma,
+      model_.dt_fixed > 0 ? model_.dt_fixed : stable_dt(), model_.dt_fixed > 0 ? ", fixed" : "", run_.end_time,
+      names.empty() ? "none" : names, nf, nw, nb, s.n_local());
+}
+
+}  // namespace jetsph::integrator

@@ -1,0 +1,329 @@
+/// @file neighbour_search.cpp
+/// Morton ordering, periodic ghosts and the full CSR Verlet list (neighbour_search.hpp, STYLE.md
+/// "Particle data"). Every loop over particles is an OpenMP loop; the list is built in two passes
+/// (count, prefix sum, fill) in which each row is written by one thread only, so no atomics.
+#include "neighbours/neighbour_search.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "neighbours/cell_grid.hpp"
+#include "neighbours/morton.hpp"
+
+namespace jetsph::neighbours {
+
+using particles::Field;
+using particles::FieldType;
+using particles::ParticleStore;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A dense grid costs memory per cell: allow a few cells per particle (plus a floor for tiny sets).
+std::size_t max_cells_for(Index n_particles) {
+  return std::max<std::size_t>(4096, 4 * static_cast<std::size_t>(n_particles));
+}
+
+std::vector<std::size_t> cells_of(const CellGrid& grid, const Real* x, const Real* y, const Real* z,
+                                  Index n) {
+  std::vector<std::size_t> cell(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) cell[i] = grid.linear(grid.cell(x[i], y[i], z[i]));
+  return cell;
+}
+
+/// Walks the neighbours of particle i over the 27-cell stencil. The stencil cells are visited in
+/// ascending Morton key, so with Morton-sorted locals the local neighbours come in ascending index.
+/// One per thread: consecutive rows usually share a cell, whose stencil is kept.
+class StencilWalk {
+ public:
+  StencilWalk(const CellGrid& grid, const CellBuckets& buckets, const Real* x, const Real* y,
+              const Real* z, double r_list)
+      : grid_(grid), buckets_(buckets), x_(x), y_(y), z_(z), r2_(r_list * r_list) {}
+
+  /// Calls f(j) for every particle j != i with |r_i - r_j|^2 < r_list^2.
+  template <class F>
+  void for_each(Index i, std::size_t cell_i, F&& f) {
+    if (cell_i != cached_cell_) set_stencil(cell_i);
+    const double xi = x_[i], yi = y_[i], zi = z_[i];
+    for (const std::size_t c : stencil_) {
+      const Index end = buckets_.start[c + 1];
+      for (Index k = buckets_.start[c]; k < end; ++k) {
+        const Index j = buckets_.items[k];
+        const double dx = xi - x_[j], dy = yi - y_[j], dz = zi - z_[j];
+        if (dx * dx + dy * dy + dz * dz < r2_ && j != i) f(j);
+      }
+    }
+  }
+
+ private:
+  void set_stencil(std::size_t cell) {
+    cached_cell_ = cell;
+    const CellCoord c = grid_.coord(cell);
+    const CellCoord& n = grid_.cells_per_axis();
+    std::vector<std::pair<std::uint64_t, std::size_t>> keyed;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const CellCoord s{c[0] + dx, c[1] + dy, c[2] + dz};
+          if (s[0] < 0 || s[1] < 0 || s[2] < 0 || s[0] >= n[0] || s[1] >= n[1] || s[2] >= n[2]) continue;
+          const std::size_t id = grid_.linear(s);
+          if (buckets_.start[id] != buckets_.start[id + 1]) keyed.emplace_back(grid_.key(s), id);
+        }
+    std::sort(keyed.begin(), keyed.end());
+    stencil_.clear();
+    for (const auto& [key, id] : keyed) stencil_.push_back(id);
+  }
+
+  const CellGrid& grid_;
+  const CellBuckets& buckets_;
+  const Real *x_, *y_, *z_;
+  double r2_;
+  std::size_t cached_cell_ = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> stencil_;
+};
+
+}  // namespace
+
+std::uint64_t NeighbourSearch::morton_key(std::uint32_t cx, std::uint32_t cy, std::uint32_t cz) {
+  return morton_interleave(cx, cy, cz);
+}
+
+NeighbourSearch::NeighbourSearch(const Params& params, const Box& box) : params_(params), box_(box) {
+  if (!(params_.support > 0) || !(params_.skin >= 0))
+    throw std::invalid_argument("neighbour search: support must be > 0 and skin >= 0");
+  if (params_.lane < 1) throw std::invalid_argument("neighbour search: lane must be >= 1");
+  const double r_l = list_radius();
+  for (int a = 0; a < 3; ++a) {
+    if (!box_.periodic[a]) continue;
+    const double length = box_.hi[a] - box_.lo[a];
+    if (!(length >= 2 * r_l))
+      throw std::invalid_argument("neighbour search: periodic axis " + std::string(1, "xyz"[a]) +
+                                  " is " + std::to_string(length) + " m long, shorter than twice " +
+                                  "the list radius support + skin = " + std::to_string(r_l) + " m");
+  }
+}
+
+void NeighbourSearch::rebuild(ParticleStore& store) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // Ghost selection assumes every local lies inside the box on periodic axes.
+  wrap_positions(store);
+  const CellGrid grid = make_grid(store);
+  if (params_.sort) sort_locals(store, grid);
+  const auto t1 = std::chrono::steady_clock::now();
+  make_ghosts(store);
+  const auto t2 = std::chrono::steady_clock::now();
+  {
+    const particles::VecPtr r = store.r(), rb = store.r_build();
+    const Index n = store.n_local();
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      rb.x[i] = r.x[i];
+      rb.y[i] = r.y[i];
+      rb.z[i] = r.z[i];
+    }
+  }
+  build_list(store, grid);
+  timings_.sort = std::chrono::duration<double>(t1 - t0).count();
+  timings_.ghosts = std::chrono::duration<double>(t2 - t1).count();
+  timings_.list = seconds_since(t2);
+  timings_.total = seconds_since(t0);
+  built_ = true;
+  built_locals_ = store.n_local();
+  built_ghosts_ = store.n_ghost();
+  ++stats_.builds;
+}
+
+CellGrid NeighbourSearch::make_grid(const ParticleStore& store) const {
+  const Index n = store.n_local();
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  for (int a = 0; a < 3; ++a) {
+    const Real* x = store.real(Field::r, a);
+    double mn = n > 0 ? double(x[0]) : 0, mx = mn;
+#pragma omp parallel for schedule(static) reduction(min : mn) reduction(max : mx)
+    for (Index i = 0; i < n; ++i) {
+      mn = std::min(mn, double(x[i]));
+      mx = std::max(mx, double(x[i]));
+    }
+    lo[a] = mn;
+    hi[a] = mx;
+  }
+  return CellGrid(box_, list_radius(), Vec3{lo[0], lo[1], lo[2]}, Vec3{hi[0], hi[1], hi[2]},
+                  max_cells_for(n));
+}
+
+void NeighbourSearch::sort_locals(ParticleStore& store, const CellGrid& grid) {
+  const Index n = store.n_local();
+  const particles::VecPtr r = store.r();
+  // Bucket sort: particles by cell (stable), then the occupied cells by Morton key. O(N + C log C).
+  const std::vector<std::size_t> cell = cells_of(grid, r.x, r.y, r.z, n);
+  const CellBuckets buckets = bucket_by_cell(cell, grid.count());
+  std::vector<std::pair<std::uint64_t, std::size_t>> occupied;
+  for (std::size_t c = 0; c < grid.count(); ++c)
+    if (buckets.start[c] != buckets.start[c + 1]) occupied.emplace_back(grid.key(grid.coord(c)), c);
+  std::sort(occupied.begin(), occupied.end());
+  std::vector<Index> order;
+  order.reserve(static_cast<std::size_t>(n));
+  keys_.resize(static_cast<std::size_t>(n));
+  for (const auto& [key, c] : occupied)
+    for (Index k = buckets.start[c]; k < buckets.start[c + 1]; ++k) {
+      keys_[order.size()] = key;
+      order.push_back(buckets.items[k]);
+    }
+  store.permute(order);
+}
+
+void NeighbourSearch::make_ghosts(ParticleStore& store) {
+  const Index n = store.n_local();
+  const double r_l = list_radius();
+  ghost_src_.clear();
+  ghost_shift_.clear();
+  for (int a = 0; a < 3; ++a) {
+    if (!box_.periodic[a]) continue;
+    const Real* x = store.real(Field::r, a);
+    const double lo = box_.lo[a], hi = box_.hi[a], length = hi - lo;
+    // Images of the locals and of the images made on earlier axes (edges get 3, corners 7).
+    const std::size_t candidates = static_cast<std::size_t>(n) + ghost_src_.size();
+    for (std::size_t k = 0; k < candidates; ++k) {
+      const bool local = k < static_cast<std::size_t>(n);
+      const Index src = local ? static_cast<Index>(k) : ghost_src_[k - n];
+      const std::array<Real, 3> shift = local ? std::array<Real, 3>{0, 0, 0} : ghost_shift_[k - n];
+      const double xa = double(x[src]) + shift[a];
+      for (const double s : {xa < lo + r_l ? length : 0.0, xa >= hi - r_l ? -length : 0.0}) {
+        if (s == 0) continue;
+        std::array<Real, 3> image = shift;
+        image[a] = Real(image[a] + s);
+        ghost_src_.push_back(src);
+        ghost_shift_.push_back(image);
+      }
+    }
+  }
+  store.set_ghost_count(static_cast<Index>(ghost_src_.size()));
+  update_ghosts(store, particles::HALO);
+}
+
+void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
+  const Index n = store.n_local(), n_all = store.size(), lane = params_.lane;
+  const particles::VecPtr r = store.r();
+  const std::vector<std::size_t> cell = cells_of(grid, r.x, r.y, r.z, n_all);
+  const CellBuckets buckets = bucket_by_cell(cell, grid.count());
+
+  // Pass 1: row lengths.
+  offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
+  std::vector<Index> count(static_cast<std::size_t>(n));
+#pragma omp parallel
+  {
+    StencilWalk walk(grid, buckets, r.x, r.y, r.z, list_radius());
+#pragma omp for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      Index c = 0;
+      walk.for_each(i, cell[i], [&](Index) { ++c; });
+      count[i] = c;
+    }
+  }
+  long long pairs = 0;
+  for (Index i = 0; i < n; ++i) {
+    pairs += count[i];
+    offsets_[i + 1] = offsets_[i] + (count[i] + lane - 1) / lane * lane;
+  }
+  if (offsets_[n] < 0 || static_cast<long long>(offsets_[n]) > std::numeric_limits<Index>::max())
+    throw std::overflow_error("neighbour list: more entries than the Index type can hold");
+
+  // Pass 2: fill, sort a row only if the walk did not already give ascending j, pad with the dummy.
+  neighbours_.resize(static_cast<std::size_t>(offsets_[n]));
+  const Index dummy = store.dummy();
+#pragma omp parallel
+  {
+    StencilWalk walk(grid, buckets, r.x, r.y, r.z, list_radius());
+#pragma omp for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      Index* row = neighbours_.data() + offsets_[i];
+      Index* out = row;
+      walk.for_each(i, cell[i], [&](Index j) { *out++ = j; });
+      if (!std::is_sorted(row, out)) std::sort(row, out);
+      std::fill(out, neighbours_.data() + offsets_[i + 1], dummy);
+    }
+  }
+  stats_.pairs = pairs;
+  stats_.padded = offsets_[n];
+  stats_.mean_neighbours = n > 0 ? double(pairs) / n : 0.0;
+}
+
+bool NeighbourSearch::needs_rebuild(const ParticleStore& store) const {
+  if (!built_ || store.n_local() != built_locals_ || store.n_ghost() != built_ghosts_) return true;
+  const Index n = store.n_local();
+  const Real *x = store.real(Field::r, 0), *y = store.real(Field::r, 1), *z = store.real(Field::r, 2);
+  const Real *bx = store.real(Field::r_build, 0), *by = store.real(Field::r_build, 1),
+             *bz = store.real(Field::r_build, 2);
+  double max_d2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_d2)
+  for (Index i = 0; i < n; ++i) {
+    const double dx = double(x[i]) - bx[i], dy = double(y[i]) - by[i], dz = double(z[i]) - bz[i];
+    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+  }
+  const double half_skin = 0.5 * params_.skin;
+  return !(max_d2 <= half_skin * half_skin);  // a NaN position also asks for a rebuild
+}
+
+void NeighbourSearch::wrap_positions(ParticleStore& store) const {
+  const Index n = store.n_local();
+  for (int a = 0; a < 3; ++a) {
+    if (!box_.periodic[a]) continue;
+    Real* x = store.real(Field::r, a);
+    Real* xb = store.real(Field::r_build, a);
+    const double lo = box_.lo[a], hi = box_.hi[a], length = hi - lo;
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      const double xi = x[i];
+      if (xi >= lo && xi < hi) continue;  // also skips NaN
+      double w = xi - length * std::floor((xi - lo) / length);
+      if (!(w >= lo && w < hi)) w = lo;  // x a rounding error below lo: w rounded up to hi
+      x[i] = Real(w);
+      // The build position moves with the particle, so the displacement since the build is kept.
+      xb[i] = Real(xb[i] + (w - xi));
+    }
+  }
+}
+
+void NeighbourSearch::update_ghosts(ParticleStore& store, unsigned flags) const {
+  if (store.n_ghost() != static_cast<Index>(ghost_src_.size()))
+    throw std::logic_error("update_ghosts: the store's ghosts are not those of the last rebuild");
+  const Index n = store.n_local(), n_ghost = store.n_ghost();
+  const particles::VecPtr r = store.r();
+#pragma omp parallel for schedule(static)
+  for (Index k = 0; k < n_ghost; ++k) {
+    const Index g = n + k, src = ghost_src_[k];
+    store.copy_particle(src, g, flags);
+    r.x[g] = r.x[src] + ghost_shift_[k][0];
+    r.y[g] = r.y[src] + ghost_shift_[k][1];
+    r.z[g] = r.z[src] + ghost_shift_[k][2];
+  }
+}
+
+void NeighbourSearch::refresh_ghosts(ParticleStore& store, Field field) const {
+  if (store.n_ghost() != static_cast<Index>(ghost_src_.size()))
+    throw std::logic_error("refresh_ghosts: the store's ghosts are not those of the last rebuild");
+  const Index n = store.n_local(), n_ghost = store.n_ghost();
+  auto copy = [&](auto* values) {
+#pragma omp parallel for schedule(static)
+    for (Index k = 0; k < n_ghost; ++k) values[n + k] = values[ghost_src_[k]];
+  };
+  const FieldType type = particles::info(field).type;
+  if (type == FieldType::I) copy(store.i32(field));
+  else if (type == FieldType::L) copy(store.i64(field));
+  else
+    for (int c = 0; c < particles::components(type); ++c) copy(store.real(field, c));
+}
+
+PairListView NeighbourSearch::list() const {
+  return PairListView{built_locals_, offsets_.data(), neighbours_.data(), params_.lane};
+}
+
+}  // namespace jetsph::neighbours

@@ -1,0 +1,67 @@
+/// @file effect.hpp
+/// An effect is one piece of physics switched on by its scene table (STYLE.md "Adding an effect").
+/// The step driver (integrator/simulation.cpp) calls the hooks in the order of physics.md §8; an
+/// effect overrides the hooks it needs and touches only its own fields (fields.def owner).
+#pragma once
+#include <limits>
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include "core/timers.hpp"
+#include "neighbours/neighbour_search.hpp"
+#include "particles/particle_store.hpp"
+#include "physics/model.hpp"
+
+namespace jetsph::scene {
+class Scene;
+}
+
+namespace jetsph::physics {
+
+/// What a hook may see and change during a step.
+struct StepContext {
+  particles::ParticleStore& store;
+  neighbours::NeighbourSearch& search;
+  const Model& model;
+  StageTimers& timers;
+  double time;  // physical time of the state being evaluated [s]
+  double dt;    // current step [s]
+};
+
+/// Mass leaving or entering the domain, accumulated by the effects that change particle counts.
+struct MassBudget {
+  double initial = 0, added = 0, removed = 0;
+  long long n_added = 0, n_removed = 0;
+};
+
+class Effect {
+ public:
+  virtual ~Effect() = default;
+  virtual std::string_view name() const = 0;
+
+  /// Largest body acceleration this effect can apply [m s^-2] (E4 gravity term, E33 b_max).
+  virtual double max_body_acceleration() const { return 0; }
+  /// Upper bound on Δt from this effect (E33 criteria other than the acoustic one).
+  virtual double dt_bound(const Model&) const { return std::numeric_limits<double>::infinity(); }
+  /// Candidate for c_s² of E4 from this effect (0 if none).
+  virtual double sound_speed_sq(const Model&) const { return 0; }
+
+  /// Adds the body acceleration to b of the particles it acts on (§1 E2, E5).
+  virtual void add_body_acceleration(StepContext&) {}
+  /// Step 1 of §8, after the drift: prescribed motion, kind changes, particles to add or remove.
+  virtual void after_drift(StepContext&, MassBudget&) {}
+  /// Passes A–C of §8 (free surface, normals, curvature), before the density.
+  virtual void before_density(StepContext&) {}
+  /// Pass D of §8: boundary particles' pressure, density and velocity.
+  virtual void boundary(StepContext&) {}
+  /// Pass E of §8: forces added to a after the momentum stage (surface tension).
+  virtual void add_force(StepContext&) {}
+};
+
+/// Effects enabled by the scene, in the order of effects.def.
+std::vector<std::unique_ptr<Effect>> make_effects(scene::Scene& scene, const Model& model);
+/// Whether an effect of this name is enabled by the scene (owner test of fields.def).
+bool effect_enabled(const scene::Scene& scene, std::string_view name);
+
+}  // namespace jetsph::physics

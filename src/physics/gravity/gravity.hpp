@@ -1,0 +1,29 @@
+/// @file gravity.hpp
+/// Uniform gravity g (physics.md §0, E2) on fluid particles. Table [gravity].
+#pragma once
+#include <array>
+
+#include "physics/effect.hpp"
+
+namespace jetsph::physics {
+
+class Gravity final : public Effect {
+ public:
+  struct Params {
+    std::array<double, 3> g{0.0, 0.0, -9.81};  // [m s^-2]
+  };
+  explicit Gravity(const Params& p) : p_(p) {}
+  static std::unique_ptr<Effect> from_scene(scene::Scene& scene, const Model& model);
+
+  std::string_view name() const override { return "gravity"; }
+  double max_body_acceleration() const override;
+  double dt_bound(const Model& m) const override;           // E33: 0.25 (h/|g|)^{1/2}
+  double sound_speed_sq(const Model& m) const override;     // E4: |g| L0 / δ
+  void add_body_acceleration(StepContext& ctx) override;
+  const Params& params() const { return p_; }
+
+ private:
+  Params p_;
+};
+
+}  // namespace jetsph::physics

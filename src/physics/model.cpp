@@ -1,0 +1,57 @@
+/// @file model.cpp
+/// [domain], [fluid] and [time_step] tables -> Model.
+#include "physics/model.hpp"
+
+#include "scene/scene.hpp"
+
+namespace jetsph::physics {
+
+using scene::Range;
+
+Model Model::from_scene(scene::Scene& scene) {
+  Model m;
+  auto dom = scene.table("domain", "resolution, kernel and the simulated box");
+  m.dx = dom.require_real("spacing", "m", Range::positive(), "initial particle spacing dx");
+  const std::string k = dom.get_choice("kernel", "cubic_spike", {"cubic_spike", "quintic", "wendland_c2"},
+                                       "smoothing kernel (physics.md §2)");
+  m.kernel = k == "quintic" ? kernels::KernelKind::quintic
+             : k == "wendland_c2" ? kernels::KernelKind::wendland_c2
+                                  : kernels::KernelKind::cubic_spike;
+  const double h_over_dx = dom.get_real("h_over_dx", 1.0, "-", Range::closed(0.5, 3.0),
+                                        "smoothing length h in units of dx (paper: 1)");
+  m.h = h_over_dx * m.dx;
+  m.support = kernels::support_in_h * m.h;
+  m.skin = dom.get_real("verlet_skin", 0.3, "dx", Range::closed(0.0, 3.0),
+                        "Verlet skin in units of dx; lists are rebuilt after a displacement of half of it") *
+           m.dx;
+
+  auto fl = scene.table("fluid", "liquid properties and the artificial sound speed (E3, E4)");
+  m.eos.rho0 = fl.get_real("rho0", 1000.0, "kg m^-3", Range::positive(), "reference density");
+  m.mu = fl.get_real("mu", 1.0e-3, "Pa s", Range::non_negative(), "dynamic viscosity (D3)");
+  m.eos.gamma = fl.get_real("gamma", 7.0, "-", Range::closed(1.0, 10.0), "Tait polytropic exponent (E3)");
+  m.sound_speed_set = fl.get_real("sound_speed", 0.0, "m s^-1", Range::non_negative(),
+                                  "artificial sound speed; 0 = from E4 with v_ref, length_ref, delta");
+  m.v_ref = fl.get_real("v_ref", 0.0, "m s^-1", Range::non_negative(),
+                        "reference (largest expected) velocity V0 of E4; floor of v_m in E33");
+  m.length_ref = fl.get_real("length_ref", 0.0, "m", Range::non_negative(), "reference length L0 of E4");
+  m.delta = fl.get_real("delta", 0.01, "-", Range::open_closed(0.0, 0.2),
+                        "admissible relative density variation of E4");
+  if (m.sound_speed_set == 0 && m.v_ref == 0 && m.length_ref == 0 && m.dx > 0)
+    fl.fail("sound_speed", "set sound_speed, or v_ref and length_ref so E4 can choose it");
+
+  auto ts = scene.table("time_step", "factors of the four time-step criteria (E33)");
+  m.cfl_acoustic = ts.get_real("acoustic", 0.25, "-", Range::open_closed(0.0, 1.0), "factor of h/(c_s + v_m)");
+  m.cfl_surface = ts.get_real("surface_tension", 0.25, "-", Range::open_closed(0.0, 1.0),
+                              "factor of (ρ0 h³/(2πσ))^{1/2}");
+  m.cfl_viscous = ts.get_real("viscous", 0.125, "-", Range::open_closed(0.0, 1.0), "factor of ρ0 h²/μ");
+  m.cfl_body = ts.get_real("body", 0.25, "-", Range::open_closed(0.0, 1.0), "factor of (h/b_max)^{1/2}");
+  m.dt_fixed = ts.get_real("fixed", 0.0, "s", Range::non_negative(),
+                           "fixed step (0 = adaptive); must not exceed the E33 bound");
+
+  if (!(m.dx > 0)) return m;  // schema-only scene: nothing to compute
+  m.lattice_sum = kernels::lattice_sum(m.kernel, m.dx, m.h);
+  m.mass = m.eos.rho0 * m.dx * m.dx * m.dx / m.lattice_sum;  // §2.1: bulk lattice exactly at ρ0
+  return m;
+}
+
+}  // namespace jetsph::physics

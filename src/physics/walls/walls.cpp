@@ -1,0 +1,66 @@
+/// @file walls.cpp
+/// Pass D of physics.md §8: E28 (kernel wall_extrapolation), then E29 and E30 per particle.
+#include "physics/walls/walls.hpp"
+
+#include <algorithm>
+
+#include "kernels/walls/wall_extrapolation.hpp"
+#include "scene/scene.hpp"
+
+namespace jetsph::physics {
+
+std::unique_ptr<Effect> Walls::from_scene(scene::Scene& scene, const Model&) {
+  auto t = scene.table("walls", "generalized wall boundary condition (§6)");
+  Params p;
+  p.no_slip = t.get_bool("no_slip", p.no_slip, "mirror the wall velocity for a no-slip viscous term (E30)");
+  if (!t.present()) return nullptr;
+  return std::make_unique<Walls>(p);
+}
+
+void Walls::boundary(StepContext& ctx) {
+  auto& s = ctx.store;
+  const auto r = s.r(), v = s.v(), b = s.b(), vw = s.v_wall();
+  Real* rho = s.rho();
+  Real* p = s.p();
+  const std::int32_t* kind = s.kind();
+  {
+    ScopedTimer timer(ctx.timers, ctx.timers.id(kernels::WallExtrapolationStage::name));
+    kernels::wall_extrapolation_ref({r.x, r.y, r.z, v.x, v.y, v.z, b.x, b.y, b.z, rho, p, kind},
+                                    {p, vw.x, vw.y, vw.z, nullptr}, ctx.search.list(),
+                                    {ctx.model.kernel, ctx.model.h});
+  }
+  const TaitEos& eos = ctx.model.eos;
+  const double p_min = -0.999 * eos.B();  // E29 clamp
+  const Index n = s.n_local();
+  const bool no_slip = p_.no_slip;
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    const auto k = static_cast<Kind>(kind[i]);
+    if (k == Kind::fluid) {
+      vw.x[i] = v.x[i];  // the viscous term sees fluid velocities unchanged
+      vw.y[i] = v.y[i];
+      vw.z[i] = v.z[i];
+      continue;
+    }
+    p[i] = Real(std::max(double(p[i]), p_min));
+    rho[i] = Real(eos.density(p[i]));  // E29
+    if (k == Kind::wall && no_slip) {
+      // E30: û_w = 2 v_w − ṽ_w (walls are fixed: v_w = 0)
+      vw.x[i] = Real(2) * v.x[i] - vw.x[i];
+      vw.y[i] = Real(2) * v.y[i] - vw.y[i];
+      vw.z[i] = Real(2) * v.z[i] - vw.z[i];
+    } else if (k == Kind::wall) {
+      // free slip: the viscous term sees each fluid particle's own velocity — use the extrapolated
+      // ṽ_w, which makes the wall shear vanish to first order
+    } else {
+      vw.x[i] = v.x[i];  // buffer: prescribed velocity, no mirroring (§6)
+      vw.y[i] = v.y[i];
+      vw.z[i] = v.z[i];
+    }
+  }
+  ctx.search.refresh_ghosts(s, particles::Field::rho);
+  ctx.search.refresh_ghosts(s, particles::Field::p);
+  ctx.search.refresh_ghosts(s, particles::Field::v_wall);
+}
+
+}  // namespace jetsph::physics
