@@ -3,7 +3,7 @@
 #   make test   same set-up, then the whole ctest suite
 PRESET   ?= release
 BUILD    := build/$(PRESET)
-SCENE    ?= cases/small/drop_fall.toml
+SCENE    ?= cases/small/dam_break.toml
 OUT      ?= out/default
 JOBS     ?= $(shell nproc)
 # Open MPI refuses root without these; set here for the project's own runs, not in users' shells.

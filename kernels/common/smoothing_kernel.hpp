@@ -78,14 +78,16 @@ struct KernelShape<KernelKind::wendland_c2> {
   static constexpr double sigma = 7.0 / (18.0 * std::numbers::pi);  // E9
   template <class T>
   static T w(T q) {
-    const T t = detail::positive_part(T(1) - q * T(1.0 / 3.0));
+    // (3 - q)/3 rather than 1 - q/3: 3 - q is exact, so W(3h) = 0 exactly even where the compiler
+    // contracts 1 - q*(1/3) into an FMA (which leaves 5.6e-17 at q = 3 with -march=native).
+    const T t = detail::positive_part((T(3) - q) * T(1.0 / 3.0));
     const T t2 = t * t;
     return T(sigma) * t2 * t2 * (T(1) + T(4.0 / 3.0) * q);
   }
   template <class T>
   static T dw(T q) {
     // d/dq [(1 - q/3)^4 (1 + 4q/3)] = -(20/9) q (1 - q/3)^3
-    const T t = detail::positive_part(T(1) - q * T(1.0 / 3.0));
+    const T t = detail::positive_part((T(3) - q) * T(1.0 / 3.0));
     return T(-20.0 / 9.0 * sigma) * q * t * t * t;
   }
 };

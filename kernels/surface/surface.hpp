@@ -44,12 +44,15 @@ inline constexpr double surface_distance_none_in_rc = 10.0;
 struct ColourMatrixStage {
   static constexpr std::string_view name = "colour_matrix";
   /// Counted in surface_ref.cpp for the cubic spike, one pair inside the support, default switches:
-  /// geometry 9 (3 sub, 3 mul + 2 add for r², sqrt), kernel 9 (q, t, W 4, W′ 3; t shared), V⁰ 1,
-  /// colour 2, f = V⁰W′/r 2, f·d 3, L 12 (6 mul + 6 add). The cover vector adds 7 per pair and a
-  /// second sweep of the row (3 sub, 5 for r², 1 compare-free) = 16 more.
+  /// geometry 9 (3 sub, 3 mul + 2 add for r², sqrt), kernel 9 (q, t, W 4, W′ 3; q and t shared),
+  /// V⁰ 1, colour 2, f = V⁰W′/r 2, f·d 3, L 12 (6 mul + 6 sub). The cover vector adds 7 per pair
+  /// (b += d/r) and a second sweep of the row, 8 per pair (probe-point distance²).
   static constexpr double flops_per_pair = 38;
-  /// Per fluid row: self term 2, cofactor inverse 25 (det 14, 1 div, 6 mul... see surface_ref.cpp).
-  static constexpr double flops_per_particle = 30;
+  /// j loads, no reuse: x, y, z, m + kind + index.
+  static constexpr double bytes_per_pair = 4 * sizeof(Real) + 8;
+  /// Per fluid row: self term 2, cofactors 9, det 5, 1/det 1, six inverse entries 15 (3 reuse
+  /// the cofactors).
+  static constexpr double flops_per_particle = 32;
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;            // smoothing length [m] (required, > 0)
@@ -86,10 +89,12 @@ struct ColourGradientStage {
   static constexpr std::string_view name = "colour_gradient";
   /// Counted in surface_ref.cpp (cubic spike, pair inside the support, default switches):
   /// geometry 9, kernel 5 (q, t, W′ 3), V⁰ 1, c_j − c_i 1, s = V⁰Δc W′/r 3, g 6 (3 mul + 3 add).
-  /// The nearest-surface search only compares. literal_normal adds 6 per pair.
+  /// The nearest-surface search only compares. literal_normal adds 10 per pair.
   static constexpr double flops_per_pair = 25;
-  /// Per fluid row: |g|, δ, n = L⁻¹g, |n|, n̂ (about 30).
-  static constexpr double flops_per_particle = 30;
+  /// j loads: x, y, z, m, colour + kind + surface flag + index.
+  static constexpr double bytes_per_pair = 5 * sizeof(Real) + 12;
+  /// Per fluid row: n = L⁻¹g 15, |g| 6, |n| 6, δ 1, n̂ 4, |n|h 1, d_i 2.
+  static constexpr double flops_per_particle = 35;
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;             // smoothing length [m] (required, > 0)
@@ -131,6 +136,8 @@ struct CurvatureStage {
   /// Counted in surface_ref.cpp (cubic spike, pair inside the support with j ∈ B):
   /// geometry 9, kernel 5, V⁰W′/r 3, ∇W 3, L⁻¹∇W 15, n̂_j − n̂_i 3, dot 5, accumulate 1.
   static constexpr double flops_per_pair = 44;
+  /// j loads: x, y, z, m, colour, n̂ (3) + kind + index.
+  static constexpr double bytes_per_pair = 8 * sizeof(Real) + 8;
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;           // smoothing length [m] (required, > 0)
@@ -163,14 +170,16 @@ void curvature_ref(const CurvatureStage::In&, const CurvatureStage::Out&, const 
 /// Set where κ^F is computed: F = {fluid i : |g_i| h >= F_min} (E21), plus — with
 /// `extend_to_surface` (default on) — every flagged surface particle. Reason: the density
 /// correction (E16, D8/D9) reads κ^F at the nearest *surface* particle s(i), and the two sets are
-/// not nested by construction. On lattice bodies every flagged particle is in F (|g| h ≥ 0.05 in the
-/// surface layer), so this only matters for degenerate clusters; the force (E25) is still applied
+/// not nested by construction. On lattice bodies flagged particles lie well inside F (|g| h = 0.0885
+/// on the planar surface layer), so this only matters for degenerate clusters; the force (E25) is still applied
 /// on F only (SurfaceForceStage tests F itself). extend_to_surface = false gives E24 literally.
 struct CurvatureExtensionStage {
   static constexpr std::string_view name = "curvature_extension";
   /// Counted in surface_ref.cpp (cubic spike, pair inside the support with j ∈ B):
   /// geometry 9, kernel 6 (q, t, W 4), numerator 2, denominator 1.
   static constexpr double flops_per_pair = 18;
+  /// j loads: x, y, z, colour, κ + kind + index.
+  static constexpr double bytes_per_pair = 5 * sizeof(Real) + 8;
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;            // smoothing length [m] (required, > 0)
@@ -204,7 +213,8 @@ void curvature_extension_ref(const CurvatureExtensionStage::In&,
 struct SurfaceForceStage {
   static constexpr std::string_view name = "surface_force";
   static constexpr double flops_per_pair = 0;      // no pair loop
-  static constexpr double flops_per_particle = 12;  // |g|h test 6, coefficient 3, three products 3
+  static constexpr double flops_per_particle = 11;  // |g|² 5, coefficient 3, three products 3
+  static constexpr double bytes_per_particle = 12 * sizeof(Real) + 4;  // 9 Reals + kind in, 3 out
   struct Params {
     double h = 0;          // smoothing length [m] (required, > 0)
     double sigma = 0.072;  // surface tension coefficient [N m^-1]

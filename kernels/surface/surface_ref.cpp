@@ -80,11 +80,12 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
       const double v0 = double(in.m[j]) * inv_rho0;                                  // [1]
       c += v0 * ker.W(r);  // E17, all kinds count as liquid  [2] + W [6: q, t, 4]
       if (r > 0) {
-        // ∇_i W_ij = W′ e_ij, e_ij = d/r; (r_j − r_i) = −d, so L += V⁰ |W′|/r d ⊗ d  (E18)
-        const double f = -v0 * ker.dW(r) / r;  // [2] + W′ [3]  (sign flip folded into the store)
+        // ∇_i W_ij = W′/r d with d = r_i − r_j, and r_j − r_i = −d:
+        // L^{αβ} += V⁰ (W′/r) d_α (−d_β), accumulated as a subtraction (E18; ≈ 0.9447 I in the bulk)
+        const double f = v0 * ker.dW(r) / r;                       // [2] + W′ [3]
         const double fx = f * p.dx, fy = f * p.dy, fz = f * p.dz;  // [3]
-        lxx += fx * p.dx; lxy += fx * p.dy; lxz += fx * p.dz;      // [12] for the six
-        lyy += fy * p.dy; lyz += fy * p.dz; lzz += fz * p.dz;
+        lxx -= fx * p.dx; lxy -= fx * p.dy; lxz -= fx * p.dz;      // [12] for the six
+        lyy -= fy * p.dy; lyz -= fy * p.dz; lzz -= fz * p.dz;
         if (prm.cover_vector) {
           const double inv_r = 1.0 / r;  // E19 alternative: b_i = Σ_j e_ij  [7]
           bx += p.dx * inv_r; by += p.dy * inv_r; bz += p.dz * inv_r;
@@ -118,7 +119,7 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
       const double bn = std::sqrt(bx * bx + by * by + bz * bz);
       if (c >= prm.c_cover) {
         flag = 0;
-      } else if (bn * rc > 1e-9) {
+      } else if (bn > 1e-9) {  // |b| is a sum of unit vectors: O(1) at a surface
         // Probe point r_i + dx b/|b|: surface if no neighbour (any kind) within cover_radius.
         const double s = prm.dx / bn;
         const double px = xi + s * bx, py = yi + s * by, pz = zi + s * bz;
@@ -184,7 +185,8 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
       const double sc = v0 * (cj - ci) * dwr;           // E20  [3]
       gx += sc * p.dx; gy += sc * p.dy; gz += sc * p.dz;  // ∇W_ij = W′/r d  [6]
       if (prm.literal_normal) {
-        const double sl = v0 * (1.0 / ci + 1.0 / cj) * dwr;  // D5  [not in the default count]
+        // D5 literal normal: [10] with the next line, not in the default count
+        const double sl = v0 * (1.0 / ci + 1.0 / cj) * dwr;
         lx += sl * p.dx; ly += sl * p.dy; lz += sl * p.dz;
       }
     }

@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <omp.h>
-#include <hdf5.h>
 
 #include "core/error.hpp"
 #include "core/progress.hpp"
@@ -36,8 +35,6 @@ std::string simd_arch() {
 }
 
 std::string info_text() {
-  unsigned maj = 0, min = 0, rel = 0;
-  H5get_libversion(&maj, &min, &rel);
   return fmt::format(
       "jetsph {} (git {})\n"
       "build       {}, {}\n"
@@ -45,7 +42,7 @@ std::string info_text() {
       "simd        {} (JETSPH_SIMD_ARCHS={})\n"
       "openmp      {} threads available (spec {})\n"
       "mpi         {} (domain decomposition {})\n"
-      "hdf5        {}.{}.{} (parallel build)\n",
+      "hdf5        {} (parallel build)\n",
       build::version, build::git_hash, build::build_type, build::compiler, real_name, simd_arch(),
       build::simd_archs, omp_get_max_threads(), _OPENMP, build::mpi_version,
 #if defined(JETSPH_WITH_MPI)
@@ -53,7 +50,7 @@ std::string info_text() {
 #else
       "off",
 #endif
-      maj, min, rel);
+      build::hdf5_version);
 }
 
 /// Everything a run reads from the scene, validated; nothing written.
@@ -125,7 +122,7 @@ int main(int argc, char** argv) {
   int threads = 0;
   bool quiet = false;
   auto* run = app.add_subcommand("run", "run a scene and write its snapshots");
-  run->add_option("scene", scene_path, "scene file (TOML), e.g. cases/small/drop_fall.toml")->required();
+  run->add_option("scene", scene_path, "scene file (TOML), e.g. cases/small/dam_break.toml")->required();
   run->add_option("--out,-o", out_dir, "output directory (created)")->capture_default_str();
   run->add_option("--threads,-t", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)");
   run->add_option("--set,-s", overrides, "override a scene value: table.key=value (TOML syntax), repeatable");

@@ -70,7 +70,7 @@ std::vector<Block> read_blocks(scene::Scene& scene) {
       b.lo = t.require_vec3("lo", "m", "lower corner (box)");
       b.hi = t.require_vec3("hi", "m", "upper corner (box)");
       for (int k = 0; k < 3; ++k)
-        if (b.hi[k] <= b.lo[k]) t.fail("hi", "box upper corner must exceed the lower corner on every axis");
+        if (t.present() && b.hi[k] <= b.lo[k]) t.fail("hi", "box upper corner must exceed the lower corner on every axis");
     } else if (shape == "sphere") {
       b.shape = Shape::sphere;
       b.center = t.require_vec3("center", "m", "centre (sphere, cylinder, ellipsoid)");
@@ -85,18 +85,18 @@ std::vector<Block> read_blocks(scene::Scene& scene) {
       b.axis = ax[0] - 'x';
       const auto e = t.require_vec3("extent", "m", "cylinder [start, end, unused] along its axis");
       b.extent = {e[0], e[1]};
-      if (b.extent[1] <= b.extent[0]) t.fail("extent", "cylinder extent end must exceed its start");
-      if (b.inner_radius >= b.radius) t.fail("inner_radius", "inner radius must be below the radius");
+      if (t.present() && b.extent[1] <= b.extent[0]) t.fail("extent", "cylinder extent end must exceed its start");
+      if (t.present() && b.inner_radius >= b.radius) t.fail("inner_radius", "inner radius must be below the radius");
     } else {
       b.shape = Shape::ellipsoid;
       b.center = t.require_vec3("center", "m", "centre (sphere, cylinder, ellipsoid)");
       b.semi_axes = t.require_vec3("semi_axes", "m", "semi-axes (ellipsoid)");
       for (int k = 0; k < 3; ++k)
-        if (b.semi_axes[k] <= 0) t.fail("semi_axes", "semi-axes must be positive");
+        if (t.present() && b.semi_axes[k] <= 0) t.fail("semi_axes", "semi-axes must be positive");
     }
     blocks.push_back(b);
   }
-  if (blocks.empty()) geo.fail("block", "a scene needs at least one [[geometry.block]]");
+  if (blocks.empty() && geo.present()) geo.fail("block", "a scene needs at least one [[geometry.block]]");
   return blocks;
 }
 

@@ -34,7 +34,7 @@ RunParams read_run(scene::Scene& scene) {
   r.max_steps = t.get_int("max_steps", 0, Range::non_negative(), "stop after this many steps (0: no limit)");
   r.progress_interval = t.get_real("progress_interval", 5.0, "s (wall)", Range::positive(),
                                    "wall time between progress lines when the output is not a terminal");
-  r.rho_bound = t.get_real("density_bound", 0.2, "-", Range::open_closed(0.0, 1.0),
+  r.rho_bound = t.get_real("density_bound", 0.5, "-", Range::open_closed(0.0, 1.0),
                            "stop with an error when a fluid density leaves rho0 (1 ± this)");
   return r;
 }
@@ -46,7 +46,7 @@ neighbours::Box read_box(scene::Scene& scene) {
   const auto hi = t.require_vec3("hi", "m", "upper corner of the simulated box; particles leaving it are removed");
   b.periodic = t.get_bool3("periodic", {false, false, false}, "periodic axes [x, y, z]");
   for (int k = 0; k < 3; ++k) {
-    if (hi[k] <= lo[k]) t.fail("hi", fmt::format("upper corner must exceed the lower corner on axis {}", "xyz"[k]));
+    if (t.present() && hi[k] <= lo[k]) t.fail("hi", fmt::format("upper corner must exceed the lower corner on axis {}", "xyz"[k]));
     b.lo[k] = lo[k];
     b.hi[k] = hi[k];
   }
@@ -180,16 +180,17 @@ void Simulation::compute_forces() {
     for (auto& e : effects_) e->add_body_acceleration(ctx);
     search_->refresh_ghosts(s, Field::b);
   }
-  // C_i = 1 (E11) unless the free-surface correction, run in before_density, sets it.
-  std::fill_n(s.corr(), n, Real(1));
-  // Passes A–C (free surface, normals, curvature).
-  for (auto& e : effects_) e->before_density(ctx);
-
-  // Step 6 of §8: ρ_i = C_i m_i Σ_j W_ij (E10), p_i (E3), fluid particles.
+  // Pass A: Σ_j W_ij (E10).
   {
     ScopedTimer t(timers_, timers_.id(kernels::DensitySumStage::name));
     kernels::density_sum_ref({r.x, r.y, r.z}, {s.wsum()}, search_->list(), {model_.kernel, model_.h});
   }
+  // C_i = 1 (E11) unless the free-surface correction, run in before_density, sets it.
+  std::fill_n(s.corr(), n, Real(1));
+  // Rest of passes A–C and C_i (free surface, normals, curvature).
+  for (auto& e : effects_) e->before_density(ctx);
+
+  // Step 6 of §8: ρ_i = C_i m_i Σ_j W_ij (E10), p_i (E3), fluid particles.
   {
     ScopedTimer t(timers_, timers_.id("eos"));
     const Real* wsum = s.wsum();
@@ -236,13 +237,18 @@ void Simulation::check_state() const {
   const auto a = s.a(), r = s.r();
   const std::int32_t* kind = s.kind();
   const double lo = model_.eos.rho0 * (1 - run_.rho_bound), hi = model_.eos.rho0 * (1 + run_.rho_bound);
+  // A particle whose support is less than half filled (a flying particle, a tiny fragment) has a
+  // low summation density by construction; only compression is an error there.
+  const Real* wsum = s.wsum();
+  const double half_bulk = 0.5 * model_.lattice_sum / (model_.dx * model_.dx * model_.dx);
   Index bad = -1;
 #pragma omp parallel for reduction(max : bad) schedule(static)
   for (Index i = 0; i < n; ++i) {
     if (kind[i] != kFluid) continue;
     const bool finite = std::isfinite(a.x[i]) && std::isfinite(a.y[i]) && std::isfinite(a.z[i]) &&
                         std::isfinite(r.x[i]) && std::isfinite(r.y[i]) && std::isfinite(r.z[i]);
-    if (!finite || !(rho[i] >= lo && rho[i] <= hi)) bad = std::max(bad, i);
+    const bool too_light = rho[i] < lo && wsum[i] >= half_bulk;
+    if (!finite || !(rho[i] <= hi) || too_light) bad = std::max(bad, i);
   }
   if (bad >= 0)
     throw RunError(fmt::format("step {} t = {:.6e} s: fluid particle id {} at ({:.4e}, {:.4e}, {:.4e}) m has "

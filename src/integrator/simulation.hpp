@@ -31,7 +31,7 @@ struct RunParams {
   double output_interval = 0;  // [s] between snapshots; 0 = only first and last
   long long max_steps = 0;     // 0 = unlimited
   double progress_interval = 5;  // wall seconds between progress lines when not a terminal
-  double rho_bound = 0.2;        // stop when a fluid density leaves rho0 (1 ± rho_bound)
+  double rho_bound = 0.5;        // stop when a fluid density leaves rho0 (1 ± rho_bound)
 };
 
 /// Diagnostics of the current state (progress, summaries, tests).

@@ -5,7 +5,9 @@
 ///   R, I, L fields -> 1-D [N]            (Real as native double/float, int32, int64)
 ///   V (Vec3)       -> [N x 3]            components x y z; XDMF AttributeType Vector
 ///   S (Sym3)       -> [N x 6]            xx yy zz xy yz xz (VTK order); XDMF Tensor6
-/// plus /particles/position, a hard link to /particles/r, so the geometry is stored once.
+/// plus /particles/position, a hard link to /particles/r, so the geometry is stored once, and
+/// /xdmf/polyvertex = 0..N-1, the connectivity of the Polyvertex topology: ParaView's XDMF 3
+/// readers make no cells without it, and a data set without cells renders nothing.
 /// A field is written when it is allocated and flagged OUT, or named in extra_fields (an
 /// extra field whose owner effect is off is skipped: the scene decides what exists).
 ///
@@ -13,14 +15,17 @@
 /// process's offset and count), and the file is opened with file_access_plist() and written with
 /// transfer_plist(). An MPI build sets H5Pset_fapl_mpio / H5Pset_dxpl_mpio(COLLECTIVE) there and
 /// lets local_slab() return the rank's offset (exclusive prefix sum of n_local); filtered datasets
-/// then need collective writes (deps-notes.md "HDF5").
+/// then need collective writes (deps-notes.md "HDF5"), and only rank 0 writes series.xmf.
 #include "io/snapshot.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <fstream>
+#include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <type_traits>
 
@@ -116,8 +121,9 @@ h5::Handle write_dataset(const Target& t, const std::string& name, hid_t type, c
   }
   h5::Handle file_space(H5Screate_simple(rank, dims.data(), nullptr), H5Sclose, t.file,
                         what + "H5Screate_simple (file)");
-  h5::Handle dset(H5Dcreate2(t.group, name.c_str(), type, file_space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
-                  H5Dclose, t.file, what + "H5Dcreate2");
+  h5::Handle dset(
+      H5Dcreate2(t.group, name.c_str(), type, file_space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
+      H5Dclose, t.file, what + "H5Dcreate2");
 
   const std::array<hsize_t, 2> mem_dims = {slab.count, ncol};
   h5::Handle mem_space(H5Screate_simple(rank, mem_dims.data(), nullptr), H5Sclose, t.file,
@@ -167,7 +173,8 @@ Field field_by_name(std::string_view name) {
   for (int f = 0; f < particles::field_count; ++f)
     if (field_table[f].name == name) return static_cast<Field>(f);
   std::string valid;
-  for (const FieldInfo& fi : field_table) valid += (valid.empty() ? "" : ", ") + std::string(fi.name);
+  for (const FieldInfo& fi : field_table)
+    valid += (valid.empty() ? "" : ", ") + std::string(fi.name);
   throw std::invalid_argument("snapshot extra_fields: unknown field '" + std::string(name) +
                               "' (valid: " + valid + ")");
 }
@@ -182,6 +189,25 @@ std::vector<Real> interleave(const particles::ParticleStore& store, Field f, Sla
     for (hsize_t i = 0; i < slab.count; ++i) rows[i * nc + c] = src[i];
   }
   return rows;
+}
+
+/// /xdmf/polyvertex: this process's global particle indices offset .. offset + count - 1.
+void write_polyvertex(const std::string& file, hid_t h5file, hid_t transfer,
+                      const SnapshotOptions& options, Slab slab, bool wide) {
+  h5::Handle group(H5Gcreate2(h5file, "xdmf", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+                   file, "H5Gcreate2 /xdmf");
+  const Target target{file, group, transfer, options};
+  auto write = [&](auto first, hid_t type) {
+    std::vector<decltype(first)> index(slab.count);
+    std::iota(index.begin(), index.end(), first);
+    write_dataset(target, "polyvertex", type, index.data(), 1, slab)
+        .close(file, "closing dataset /xdmf/polyvertex");
+  };
+  if (wide)
+    write(static_cast<std::int64_t>(slab.offset), H5T_NATIVE_INT64);
+  else
+    write(static_cast<std::int32_t>(slab.offset), H5T_NATIVE_INT32);
+  group.close(file, "closing /xdmf");
 }
 
 constexpr std::array<const char*, 4> reserved_attributes = {"time", "step", "n_particles",
@@ -226,7 +252,8 @@ std::filesystem::path SnapshotWriter::write(particles::ParticleStore& store, dou
   if (!store.has(Field::r) || !wanted[static_cast<int>(Field::r)])
     throw std::logic_error("snapshot: the position field r must be allocated and flagged OUT");
 
-  Entry entry{name, time, static_cast<long long>(slab.global), {}};
+  const bool wide = slab.global > static_cast<hsize_t>(std::numeric_limits<std::int32_t>::max());
+  Entry entry{name, time, static_cast<long long>(slab.global), {}, wide ? 8 : 4};
   try {
     h5::Handle fapl = file_access_plist(file);
     h5::Handle h5file(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose, file,
@@ -256,7 +283,8 @@ std::filesystem::path SnapshotWriter::write(particles::ParticleStore& store, dou
           break;
         case FieldType::V:
         case FieldType::S:
-          dset = write_dataset(target, dname, type, interleave(store, field, slab).data(), nc, slab);
+          dset = write_dataset(target, dname, type, interleave(store, field, slab).data(), nc,
+                               slab);
           break;
       }
       write_string_attribute(file, dset, "unit", std::string(fi.unit));
@@ -273,13 +301,15 @@ std::filesystem::path SnapshotWriter::write(particles::ParticleStore& store, dou
     }
 
     write_scalar_attribute(file, h5file, "time", H5T_NATIVE_DOUBLE, time);
-    write_scalar_attribute(file, h5file, "step", H5T_NATIVE_INT64, static_cast<std::int64_t>(step));
+    write_scalar_attribute(file, h5file, "step", H5T_NATIVE_INT64,
+                           static_cast<std::int64_t>(step));
     write_scalar_attribute(file, h5file, "n_particles", H5T_NATIVE_INT64,
                            static_cast<std::int64_t>(slab.global));
     write_string_attribute(file, h5file, "precision", real_name);
     for (const auto& [key, value] : attributes_) write_string_attribute(file, h5file, key, value);
 
     group.close(file, "closing /particles");
+    write_polyvertex(file, h5file, dxpl, options_, slab, wide);
     h5file.close(file, "H5Fclose");
   } catch (...) {
     std::error_code ignored;
@@ -310,12 +340,15 @@ void SnapshotWriter::write_xdmf() const {
         dims, integer ? "Int" : "Float", precision, ref);
   };
   for (const Entry& e : series_) {
-    xml += fmt::format("      <Grid Name=\"{}\" GridType=\"Uniform\">\n", std::filesystem::path(e.file).stem().string());
+    const std::string grid = std::filesystem::path(e.file).stem().string();
+    xml += fmt::format("      <Grid Name=\"{}\" GridType=\"Uniform\">\n", grid);
     xml += fmt::format("        <Time Value=\"{}\"/>\n", e.time);
     xml += fmt::format(
         "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" "
-        "NodesPerElement=\"1\"/>\n",
+        "NodesPerElement=\"1\">\n",
         e.n);
+    xml += data_item(e.n, 1, true, e.vertex_bytes, e.file + ":/xdmf/polyvertex");
+    xml += "        </Topology>\n";
     xml += "        <Geometry GeometryType=\"XYZ\">\n";
     xml += data_item(e.n, 3, false, real_bytes, e.file + ":/particles/position");
     xml += "        </Geometry>\n";

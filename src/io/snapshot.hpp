@@ -8,6 +8,7 @@
 ///                          optionally shuffled + deflated; attributes unit, description and,
 ///                          for Vec3/Sym3, components ("x y z" / "xx yy zz xy yz xz");
 ///   /particles/position    a hard link to /particles/r (N x 3), the XDMF geometry;
+///   /xdmf/polyvertex       0..N-1, the XDMF topology's connectivity (int32, int64 past 2^31);
 ///   root attributes: time [s], step, n_particles, precision, version, git_hash, build_type,
 ///                    hdf5_version, and every `attributes` entry (scene_path, scene_text, ...;
 ///                    the caller's value wins over the build's).
@@ -56,6 +57,7 @@ class SnapshotWriter {
     double time;
     long long n;
     std::vector<Column> fields;  // without the geometry (r)
+    int vertex_bytes;            // integer size of /xdmf/polyvertex
   };
   std::vector<Entry> series_;
 };

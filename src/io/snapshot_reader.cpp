@@ -80,7 +80,8 @@ std::vector<std::uint64_t> SnapshotReader::shape(const std::string& path) const 
   const std::string what = "dataset " + path + ": ";
   h5::Handle d(H5Dopen2(file_, path.c_str(), H5P_DEFAULT), H5Dclose, file, what + "H5Dopen2");
   h5::Handle space(H5Dget_space(d), H5Sclose, file, what + "H5Dget_space");
-  const int rank = h5::check(H5Sget_simple_extent_ndims(space), file, what + "H5Sget_simple_extent_ndims");
+  const int rank =
+      h5::check(H5Sget_simple_extent_ndims(space), file, what + "H5Sget_simple_extent_ndims");
   std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
   h5::check(H5Sget_simple_extent_dims(space, dims.data(), nullptr), file,
             what + "H5Sget_simple_extent_dims");
@@ -113,9 +114,9 @@ DatasetLayout SnapshotReader::layout(const std::string& path) const {
     unsigned flags = 0, config = 0;
     std::size_t n_values = 1;
     unsigned values[1] = {0};
-    const H5Z_filter_t id = h5::check(
-        H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &n_values, values, 0, nullptr, &config),
-        file, what + "H5Pget_filter2");
+    const H5Z_filter_t id = h5::check(H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags,
+                                                     &n_values, values, 0, nullptr, &config),
+                                      file, what + "H5Pget_filter2");
     if (id == H5Z_FILTER_SHUFFLE) out.shuffle = true;
     if (id == H5Z_FILTER_DEFLATE) out.deflate = static_cast<int>(values[0]);
   }
@@ -174,7 +175,8 @@ struct OpenAttribute {
 };
 }  // namespace
 
-StoredType SnapshotReader::attribute_type(const std::string& name, const std::string& object) const {
+StoredType SnapshotReader::attribute_type(const std::string& name,
+                                          const std::string& object) const {
   const OpenAttribute a(file_, path_.string(), object, name);
   h5::Handle t(H5Aget_type(a.attr), H5Tclose, a.file, a.what + "H5Aget_type");
   return describe(t, a.file, a.what);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "neighbours/morton.hpp"
 #include "neighbours/neighbour_search.hpp"
@@ -66,6 +67,14 @@ CellCoord CellGrid::cell(double x, double y, double z) const {
   return c;
 }
 
+void CellGrid::bounds(const CellCoord& c, double lo[3], double hi[3]) const {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = c[a] == 0 ? -inf : origin_[a] + c[a] * edge_[a];
+    hi[a] = c[a] == n_[a] - 1 ? inf : origin_[a] + (c[a] + 1) * edge_[a];
+  }
+}
+
 CellCoord CellGrid::coord(std::size_t linear_id) const {
   const std::size_t nx = n_[0], ny = n_[1];
   return {static_cast<std::int32_t>(linear_id % nx), static_cast<std::int32_t>(linear_id / nx % ny),
@@ -73,8 +82,8 @@ CellCoord CellGrid::coord(std::size_t linear_id) const {
 }
 
 std::uint64_t CellGrid::key(const CellCoord& c) const {
-  return NeighbourSearch::morton_key(static_cast<std::uint32_t>(c[0]), static_cast<std::uint32_t>(c[1]),
-                                     static_cast<std::uint32_t>(c[2]));
+  return morton_interleave(static_cast<std::uint32_t>(c[0]), static_cast<std::uint32_t>(c[1]),
+                           static_cast<std::uint32_t>(c[2]));
 }
 
 CellBuckets bucket_by_cell(std::span<const std::size_t> cell_of, std::size_t n_cells) {
@@ -84,7 +93,8 @@ CellBuckets bucket_by_cell(std::span<const std::size_t> cell_of, std::size_t n_c
   for (std::size_t c = 0; c < n_cells; ++c) b.start[c + 1] += b.start[c];
   b.items.resize(cell_of.size());
   std::vector<Index> next(b.start.begin(), b.start.end() - 1);
-  for (std::size_t i = 0; i < cell_of.size(); ++i) b.items[next[cell_of[i]]++] = static_cast<Index>(i);
+  for (std::size_t i = 0; i < cell_of.size(); ++i)
+    b.items[next[cell_of[i]]++] = static_cast<Index>(i);
   return b;
 }
 

@@ -1,10 +1,10 @@
 /// @file cell_grid.hpp
 /// Uniform cell grid of the neighbour search and a stable bucketing of particles into its cells.
 ///
-/// Every cell edge is at least the list radius r_l, so two particles closer than r_l lie in the same
-/// or in adjacent cells (27-cell stencil). On a periodic axis the box holds n = floor(L / r_l) cells
-/// of edge L / n exactly, plus one layer of cells on each side for the periodic images (ghosts lie
-/// within r_l of the box). On a non-periodic axis the grid spans the bounding box of the particles.
+/// Every cell edge is at least the list radius r_l, so two particles closer than r_l lie in the
+/// same or in adjacent cells (27-cell stencil). On a periodic axis the box holds n = floor(L / r_l)
+/// cells of edge L / n exactly (r_l taken 1e-12 larger, so an exact fit gets one cell fewer), plus
+/// one layer of cells on each side for the periodic images (ghosts lie within r_l of the box). On a non-periodic axis the grid spans the bounding box of the particles.
 /// The Morton key of a cell (morton.hpp) is the sort key of the particles in it.
 #pragma once
 #include <array>
@@ -36,6 +36,8 @@ class CellGrid {
   }
   CellCoord coord(std::size_t linear_id) const;
   std::uint64_t key(const CellCoord& c) const;
+  /// Extent of cell c [m]; the outer cells extend to infinity, as cell() clamps points into them.
+  void bounds(const CellCoord& c, double lo[3], double hi[3]) const;
   std::size_t count() const {
     return static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
   }

@@ -8,8 +8,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "neighbours/cell_grid.hpp"
 #include "neighbours/morton.hpp"
@@ -39,55 +42,113 @@ std::vector<std::size_t> cells_of(const CellGrid& grid, const Real* x, const Rea
   return cell;
 }
 
-/// Walks the neighbours of particle i over the 27-cell stencil. The stencil cells are visited in
-/// ascending Morton key, so with Morton-sorted locals the local neighbours come in ascending index.
+/// Cell-ordered copy of the positions: the particles of a cell are contiguous, so the distance
+/// loop reads plain arrays (no gathers) and vectorises.
+struct CellOrderedPositions {
+  std::vector<double> x, y, z;
+  CellOrderedPositions(const CellBuckets& b, const particles::VecPtr& r)
+      : x(b.items.size()), y(b.items.size()), z(b.items.size()) {
+    const Index n = static_cast<Index>(b.items.size());
+#pragma omp parallel for schedule(static)
+    for (Index k = 0; k < n; ++k) {
+      const Index j = b.items[k];
+      x[k] = r.x[j];
+      y[k] = r.y[j];
+      z[k] = r.z[j];
+    }
+  }
+};
+
+/// Finds the neighbours of particle i over the 27-cell stencil. The stencil cells are visited in
+/// ascending Morton key, so with Morton-sorted locals the local neighbours come in ascending index
+/// (rows with ghosts, or unsorted locals, are sorted afterwards).
 /// One per thread: consecutive rows usually share a cell, whose stencil is kept.
 class StencilWalk {
  public:
-  StencilWalk(const CellGrid& grid, const CellBuckets& buckets, const Real* x, const Real* y,
-              const Real* z, double r_list)
-      : grid_(grid), buckets_(buckets), x_(x), y_(y), z_(z), r2_(r_list * r_list) {}
+  StencilWalk(const CellGrid& grid, const CellBuckets& buckets, const particles::VecPtr& r,
+              const CellOrderedPositions& pos, double r_list)
+      : grid_(grid), buckets_(buckets), r_(r), pos_(pos), r2_(r_list * r_list),
+        cull2_(r2_ * (1 + 1e-10)) {}
 
-  /// Calls f(j) for every particle j != i with |r_i - r_j|^2 < r_list^2.
-  template <class F>
-  void for_each(Index i, std::size_t cell_i, F&& f) {
-    if (cell_i != cached_cell_) set_stencil(cell_i);
-    const double xi = x_[i], yi = y_[i], zi = z_[i];
-    for (const std::size_t c : stencil_) {
-      const Index end = buckets_.start[c + 1];
-      for (Index k = buckets_.start[c]; k < end; ++k) {
-        const Index j = buckets_.items[k];
-        const double dx = xi - x_[j], dy = yi - y_[j], dz = zi - z_[j];
-        if (dx * dx + dy * dy + dz * dz < r2_ && j != i) f(j);
-      }
-    }
+  /// Number of particles j != i with |r_i - r_j|^2 < r_list^2.
+  Index count(Index i, std::size_t cell_i) { return scan<false>(i, cell_i); }
+  /// The same particles; valid until the next call.
+  std::span<const Index> collect(Index i, std::size_t cell_i) {
+    const Index n = scan<true>(i, cell_i);
+    return {found_.data(), static_cast<std::size_t>(n)};
   }
 
  private:
+  struct StencilCell {
+    Index begin, end;     // its particles in the cell order
+    double lo[3], hi[3];  // its extent [m] (unbounded on the outer side of the grid)
+  };
+
+  // Branch-free inner loop: every candidate is written, the count advances only on a hit (the count
+  // pass vectorises). Stencil cells farther than r_list from particle i are skipped (~1/4 of them).
+  template <bool store>
+  Index scan(Index i, std::size_t cell_i) {
+    if (cell_i != cached_cell_) set_stencil(cell_i);
+    const double p[3] = {r_.x[i], r_.y[i], r_.z[i]};
+    const double* __restrict x = pos_.x.data();
+    const double* __restrict y = pos_.y.data();
+    const double* __restrict z = pos_.z.data();
+    const Index* __restrict items = buckets_.items.data();
+    Index* __restrict out = found_.data();
+    Index n = 0;
+    for (const StencilCell& cell : stencil_) {
+      double gap2 = 0;
+      for (int a = 0; a < 3; ++a) {
+        const double gap = std::max({cell.lo[a] - p[a], p[a] - cell.hi[a], 0.0});
+        gap2 += gap * gap;
+      }
+      if (gap2 > cull2_) continue;
+      for (Index k = cell.begin; k < cell.end; ++k) {
+        const double dx = p[0] - x[k], dy = p[1] - y[k], dz = p[2] - z[k];
+        const bool hit = (dx * dx + dy * dy + dz * dz < r2_) & (items[k] != i);
+        if constexpr (store) out[n] = items[k];
+        n += hit;
+      }
+    }
+    return n;
+  }
+
   void set_stencil(std::size_t cell) {
     cached_cell_ = cell;
     const CellCoord c = grid_.coord(cell);
     const CellCoord& n = grid_.cells_per_axis();
-    std::vector<std::pair<std::uint64_t, std::size_t>> keyed;
+    std::vector<std::pair<std::uint64_t, StencilCell>> keyed;
+    std::size_t candidates = 0;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const CellCoord s{c[0] + dx, c[1] + dy, c[2] + dz};
-          if (s[0] < 0 || s[1] < 0 || s[2] < 0 || s[0] >= n[0] || s[1] >= n[1] || s[2] >= n[2]) continue;
+          const bool inside = s[0] >= 0 && s[1] >= 0 && s[2] >= 0 && s[0] < n[0] && s[1] < n[1] &&
+                              s[2] < n[2];
+          if (!inside) continue;
           const std::size_t id = grid_.linear(s);
-          if (buckets_.start[id] != buckets_.start[id + 1]) keyed.emplace_back(grid_.key(s), id);
+          StencilCell sc{buckets_.start[id], buckets_.start[id + 1], {}, {}};
+          if (sc.begin == sc.end) continue;
+          grid_.bounds(s, sc.lo, sc.hi);
+          keyed.emplace_back(grid_.key(s), sc);
+          candidates += static_cast<std::size_t>(sc.end - sc.begin);
         }
-    std::sort(keyed.begin(), keyed.end());
+    std::sort(keyed.begin(), keyed.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
     stencil_.clear();
-    for (const auto& [key, id] : keyed) stencil_.push_back(id);
+    for (const auto& [key, sc] : keyed) stencil_.push_back(sc);
+    if (found_.size() < candidates) found_.resize(candidates);
   }
 
   const CellGrid& grid_;
   const CellBuckets& buckets_;
-  const Real *x_, *y_, *z_;
+  particles::VecPtr r_;
+  const CellOrderedPositions& pos_;
   double r2_;
+  double cull2_;  // cells farther than this are skipped; the margin covers rounding of cell bounds
   std::size_t cached_cell_ = std::numeric_limits<std::size_t>::max();
-  std::vector<std::size_t> stencil_;
+  std::vector<StencilCell> stencil_;
+  std::vector<Index> found_;
 };
 
 }  // namespace
@@ -96,7 +157,8 @@ std::uint64_t NeighbourSearch::morton_key(std::uint32_t cx, std::uint32_t cy, st
   return morton_interleave(cx, cy, cz);
 }
 
-NeighbourSearch::NeighbourSearch(const Params& params, const Box& box) : params_(params), box_(box) {
+NeighbourSearch::NeighbourSearch(const Params& params, const Box& box)
+    : params_(params), box_(box) {
   if (!(params_.support > 0) || !(params_.skin >= 0))
     throw std::invalid_argument("neighbour search: support must be > 0 and skin >= 0");
   if (params_.lane < 1) throw std::invalid_argument("neighbour search: lane must be >= 1");
@@ -117,6 +179,7 @@ void NeighbourSearch::rebuild(ParticleStore& store) {
   wrap_positions(store);
   const CellGrid grid = make_grid(store);
   if (params_.sort) sort_locals(store, grid);
+  else keys_.clear();
   const auto t1 = std::chrono::steady_clock::now();
   make_ghosts(store);
   const auto t2 = std::chrono::steady_clock::now();
@@ -214,19 +277,16 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   const particles::VecPtr r = store.r();
   const std::vector<std::size_t> cell = cells_of(grid, r.x, r.y, r.z, n_all);
   const CellBuckets buckets = bucket_by_cell(cell, grid.count());
+  const CellOrderedPositions pos(buckets, r);
 
   // Pass 1: row lengths.
   offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
   std::vector<Index> count(static_cast<std::size_t>(n));
 #pragma omp parallel
   {
-    StencilWalk walk(grid, buckets, r.x, r.y, r.z, list_radius());
+    StencilWalk walk(grid, buckets, r, pos, list_radius());
 #pragma omp for schedule(static)
-    for (Index i = 0; i < n; ++i) {
-      Index c = 0;
-      walk.for_each(i, cell[i], [&](Index) { ++c; });
-      count[i] = c;
-    }
+    for (Index i = 0; i < n; ++i) count[i] = walk.count(i, cell[i]);
   }
   long long pairs = 0;
   for (Index i = 0; i < n; ++i) {
@@ -241,12 +301,12 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   const Index dummy = store.dummy();
 #pragma omp parallel
   {
-    StencilWalk walk(grid, buckets, r.x, r.y, r.z, list_radius());
+    StencilWalk walk(grid, buckets, r, pos, list_radius());
 #pragma omp for schedule(static)
     for (Index i = 0; i < n; ++i) {
+      const std::span<const Index> found = walk.collect(i, cell[i]);
       Index* row = neighbours_.data() + offsets_[i];
-      Index* out = row;
-      walk.for_each(i, cell[i], [&](Index j) { *out++ = j; });
+      Index* out = std::copy(found.begin(), found.end(), row);
       if (!std::is_sorted(row, out)) std::sort(row, out);
       std::fill(out, neighbours_.data() + offsets_[i + 1], dummy);
     }
@@ -259,7 +319,8 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
 bool NeighbourSearch::needs_rebuild(const ParticleStore& store) const {
   if (!built_ || store.n_local() != built_locals_ || store.n_ghost() != built_ghosts_) return true;
   const Index n = store.n_local();
-  const Real *x = store.real(Field::r, 0), *y = store.real(Field::r, 1), *z = store.real(Field::r, 2);
+  const Real *x = store.real(Field::r, 0), *y = store.real(Field::r, 1),
+             *z = store.real(Field::r, 2);
   const Real *bx = store.real(Field::r_build, 0), *by = store.real(Field::r_build, 1),
              *bz = store.real(Field::r_build, 2);
   double max_d2 = 0;

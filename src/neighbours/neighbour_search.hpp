@@ -67,7 +67,7 @@ class NeighbourSearch {
   const Stats& stats() const { return stats_; }
   const Timings& timings() const { return timings_; }
   /// Morton key of each local particle's cell at the last build, in the store's order
-  /// (non-decreasing when params().sort).
+  /// (non-decreasing); empty when params().sort is off.
   const std::vector<std::uint64_t>& keys() const { return keys_; }
   /// For ghost g (index n_local + k), the shift from its source: r_g = r_src + shift [m].
   const std::vector<std::array<Real, 3>>& ghost_shift() const { return ghost_shift_; }

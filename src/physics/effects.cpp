@@ -1,7 +1,9 @@
 /// @file effects.cpp
 /// The effect registry: one line per effect in effects.def.
 #include "physics/effect.hpp"
+#include "physics/free_surface/free_surface.hpp"
 #include "physics/gravity/gravity.hpp"
+#include "physics/surface_tension/surface_tension.hpp"
 #include "physics/walls/walls.hpp"
 #include "scene/scene.hpp"
 
@@ -17,7 +19,9 @@ std::vector<std::unique_ptr<Effect>> make_effects(scene::Scene& scene, const Mod
 }
 
 bool effect_enabled(const scene::Scene& scene, std::string_view name) {
-  if (name == "core" || name == "density") return true;  // always-on stages
+  if (name == "core") return true;
+  // The surface force reads the free-surface geometry, so it switches that effect on too.
+  if (name == "free_surface") return scene.has_table("free_surface") || scene.has_table("surface_tension");
   return scene.has_table(name);
 }
 

@@ -12,20 +12,21 @@
 ///      read, so that Scene::finish() can report every key and table that nobody asked for.
 #include "scene/scene.hpp"
 
-#include <toml.hpp>
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <toml.hpp>
 #include <utility>
 
 namespace jetsph::scene {
@@ -37,13 +38,13 @@ using Value = toml::basic_value<toml::discard_comments, std::map, std::vector>;
 
 /// Everything a Scene owns; Scene::State derives from it so that free helpers can use it.
 struct Model {
-  std::string path;                // file name used in messages
-  std::string text;                // the text as read, plus one comment line per override
-  Value root{Value::table_type{}};
-  bool schema_only = false;        // getters return defaults, required ones a placeholder
-  std::vector<KeyDoc> schema;      // keys in the order first asked
+  std::string path;                         // file name used in messages
+  std::string text;                         // the text as read, plus one comment line per override
+  Value root = Value(Value::table_type());  // (braces would make a one-element array)
+  bool schema_only = false;                 // getters return defaults, required ones a placeholder
+  std::vector<KeyDoc> schema;               // keys in the order first asked
   std::set<std::pair<std::string, std::string>> documented;  // (table pattern, key) in schema
-  std::set<const Value*> touched;  // nodes some getter asked for
+  std::set<const Value*> touched;                            // nodes some getter asked for
   std::map<const Value*, int> from_set;  // nodes grafted by --set -> 1-based override index
 };
 
@@ -141,13 +142,20 @@ std::string join(const std::vector<std::string>& items, std::string_view sep) {
 /// "a string "abc"", "an integer 3", ... for "expected X, got Y" messages.
 std::string describe(const Value& v) {
   switch (v.type()) {
-    case toml::value_t::boolean: return std::string("a boolean ") + (v.as_boolean() ? "true" : "false");
-    case toml::value_t::integer: return "an integer " + std::to_string(v.as_integer());
-    case toml::value_t::floating: return "a real number " + format_real(v.as_floating());
-    case toml::value_t::string: return "a string \"" + v.as_string().str + "\"";
-    case toml::value_t::array: return "an array of " + std::to_string(v.as_array().size());
-    case toml::value_t::table: return "a table";
-    default: return "a date/time";
+    case toml::value_t::boolean:
+      return std::string("a boolean ") + (v.as_boolean() ? "true" : "false");
+    case toml::value_t::integer:
+      return "an integer " + std::to_string(v.as_integer());
+    case toml::value_t::floating:
+      return "a real number " + format_real(v.as_floating());
+    case toml::value_t::string:
+      return "a string \"" + v.as_string().str + "\"";
+    case toml::value_t::array:
+      return "an array of " + std::to_string(v.as_array().size());
+    case toml::value_t::table:
+      return "a table";
+    default:
+      return "a date/time";
   }
 }
 
@@ -214,9 +222,19 @@ std::optional<TextProblem> check_bytes(std::string_view text) {
     // must not be overlong, a surrogate or beyond U+10FFFF (RFC 3629).
     std::size_t len = 0;
     char32_t cp = 0, min_cp = 0;
-    if ((b & 0xE0) == 0xC0) { len = 2; cp = b & 0x1F; min_cp = 0x80; }
-    else if ((b & 0xF0) == 0xE0) { len = 3; cp = b & 0x0F; min_cp = 0x800; }
-    else if ((b & 0xF8) == 0xF0) { len = 4; cp = b & 0x07; min_cp = 0x10000; }
+    if ((b & 0xE0) == 0xC0) {
+      len = 2;
+      cp = b & 0x1F;
+      min_cp = 0x80;
+    } else if ((b & 0xF0) == 0xE0) {
+      len = 3;
+      cp = b & 0x0F;
+      min_cp = 0x800;
+    } else if ((b & 0xF8) == 0xF0) {
+      len = 4;
+      cp = b & 0x07;
+      min_cp = 0x10000;
+    }
     bool ok = len != 0 && i + len <= text.size();
     for (std::size_t k = 1; ok && k < len; ++k) {
       const auto c = static_cast<unsigned char>(text[i + k]);
@@ -360,12 +378,12 @@ InputError syntax_to_input_error(const toml::syntax_error& e, std::string_view t
     return l < 1 || l > static_cast<int>(lines.size()) ||
            trim(lines[static_cast<std::size_t>(l - 1)]).empty();
   };
-  int line = 0;
+  const Quoted* at = nullptr;
   for (const auto& q : quoted)
-    if (q.note.find("starts here") != std::string::npos && !blank(q.line)) line = q.line;
-  for (auto q = quoted.rbegin(); line == 0 && q != quoted.rend(); ++q)
-    if (!blank(q->line)) line = q->line;
-  if (line == 0) line = std::max(1, static_cast<int>(e.location().line()));
+    if (q.note.find("starts here") != std::string::npos && !blank(q.line)) at = &q;
+  for (auto q = quoted.rbegin(); !at && q != quoted.rend(); ++q)
+    if (!blank(q->line)) at = &*q;
+  const int line = at ? at->line : std::max(1, static_cast<int>(e.location().line()));
 
   // Message: the first line without "[error] toml::function: ".
   std::string message = what.empty() ? std::string("syntax error") : trim(what[0]);
@@ -374,12 +392,29 @@ InputError syntax_to_input_error(const toml::syntax_error& e, std::string_view t
     const auto colon = message.find(": ");
     if (colon != std::string::npos) message = message.substr(colon + 2);
   }
+  // The caret note says what was expected ("expected newline, but got 'k'."), unless it only
+  // points ("here", "array starts here").
+  if (at) {
+    const auto from = at->note.find_first_not_of("|^-~ ");
+    const std::string note = from == std::string::npos ? "" : at->note.substr(from);
+    if (!note.empty() && !(note.size() >= 4 && note.compare(note.size() - 4, 4, "here") == 0)) {
+      if (!message.empty() && message.back() == '.') message.pop_back();
+      message += ": " + note;
+    }
+  }
   if (message.find("already exists") != std::string::npos && quoted.size() >= 2) {
     const bool table = message.rfind("table", 0) == 0;
-    message = std::string(table ? "duplicate table" : "duplicate key") + " (first defined on line " +
-              std::to_string(quoted.front().line) + ")";
+    message = std::string(table ? "duplicate table" : "duplicate key") +
+              " (first defined on line " + std::to_string(quoted.front().line) + ")";
   }
   return InputError(file, line, key_on_line(lines, line), message);
+}
+
+/// The message of an InputError without its "file:line: key 'k': " prefix (core/error.hpp).
+std::string message_of(const InputError& e) {
+  std::string prefix = e.file() + ":" + std::to_string(e.line()) + ": ";
+  if (!e.key().empty()) prefix += "key '" + e.key() + "': ";
+  return std::string(e.what()).substr(prefix.size());
 }
 
 /// Parses a whole TOML document (a scene file, or "v = <value>" of an override).
@@ -402,7 +437,8 @@ Value parse_toml(std::string_view text, const std::string& file) {
   }
 }
 
-// ---- step 3: --set overrides ----------------------------------------------------------------------
+// ---- step 3: --set overrides
+// ----------------------------------------------------------------------
 
 /// One segment of an override key: "block" or "block[2]".
 struct KeySegment {
@@ -415,12 +451,14 @@ std::optional<std::vector<KeySegment>> split_override_key(std::string_view key) 
   std::size_t start = 0;
   while (true) {
     const auto dot = key.find('.', start);
-    std::string_view seg = key.substr(start, dot == std::string_view::npos ? key.npos : dot - start);
+    std::string_view seg =
+        key.substr(start, dot == std::string_view::npos ? key.npos : dot - start);
     KeySegment s;
     if (const auto open = seg.find('['); open != std::string_view::npos) {
       const std::string_view digits = seg.substr(open + 1, seg.size() - open - 2);
       if (seg.back() != ']' || digits.empty() ||
-          !std::all_of(digits.begin(), digits.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
+          !std::all_of(digits.begin(), digits.end(),
+                       [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
         return std::nullopt;
       s.index = std::stoul(std::string(digits));
       seg = seg.substr(0, open);
@@ -449,9 +487,12 @@ void apply_override(Model& m, const std::string& spec, int index) {
   auto bad = [&](const std::string& message) -> InputError {
     return InputError("--set", index, key.empty() ? spec : key, message);
   };
-  if (eq == std::string::npos) throw bad("expected table.key=value (e.g. fluid.mu=2e-3), got '" + spec + "'");
+  if (eq == std::string::npos)
+    throw bad("expected table.key=value (e.g. fluid.mu=2e-3), got '" + spec + "'");
   const auto segments = split_override_key(key);
-  if (!segments) throw bad("'" + key + "' is not a key: expected table.key (bare names, [i] for array elements)");
+  if (!segments)
+    throw bad("'" + key +
+              "' is not a key: expected table.key (bare names, [i] for array elements)");
   const std::string text = trim(std::string_view(spec).substr(eq + 1));
   if (text.empty()) throw bad("missing value after '='");
 
@@ -459,12 +500,12 @@ void apply_override(Model& m, const std::string& spec, int index) {
   try {
     parsed = parse_toml("v = " + text, "--set");
   } catch (const InputError& e) {
-    const std::string msg = e.what();
-    throw bad("'" + text + "' is not a TOML value (strings need quotes: run.name=\"jet\"): " +
-              msg.substr(msg.find(": ", msg.find(':') + 1) + 2));
+    throw bad("'" + text +
+              "' is not a TOML value (strings need quotes: run.name=\"jet\"): " + message_of(e));
   }
   const auto& table = parsed.as_table();
-  if (table.size() != 1 || table.count("v") == 0) throw bad("'" + text + "' is not a single TOML value");
+  if (table.size() != 1 || table.count("v") == 0)
+    throw bad("'" + text + "' is not a single TOML value");
 
   // Walk to the parent table, creating missing tables (an override may switch an effect on).
   Value* node = &m.root;
@@ -541,10 +582,14 @@ void collect_unread(const Model& m, const Value& table, const std::string& name,
     if (m.touched.count(&v) == 0) {
       const std::string hint = suggestion(key, known_keys(m, table_pattern(name)));
       std::string message;
-      if (v.is_table()) message = "unknown table [" + full + "]" + hint;
-      else if (is_table_array(v) && !v.as_array().empty()) message = "unknown table [[" + full + "]]" + hint;
-      else if (name.empty()) message = "unknown top-level key '" + key + "'" + hint;
-      else message = "unknown key '" + key + "'" + hint;
+      if (v.is_table())
+        message = "unknown table [" + full + "]" + hint;
+      else if (is_table_array(v) && !v.as_array().empty())
+        message = "unknown table [[" + full + "]]" + hint;
+      else if (name.empty())
+        message = "unknown top-level key '" + key + "'" + hint;
+      else
+        message = "unknown key '" + key + "'" + hint;
       const Value* at = is_table_array(v) && !v.as_array().empty() ? &v.as_array().front() : &v;
       out.push_back({where(m, at), full, message});
       continue;
@@ -574,7 +619,6 @@ std::string Range::describe() const {
 
 /// The reader behind Table's getters: the scene model, the table's name and its node.
 struct Table::Impl {
-  Scene* scene;
   Model& m;
   const std::string& name;
   const Value* node;  // nullptr when the table is absent
@@ -608,29 +652,35 @@ struct Table::Impl {
 
   [[noreturn]] void missing(std::string_view key, std::string_view unit) const {
     if (!node) {
-      fail_at(m, nullptr, name, "missing table [" + name + "] (key '" + std::string(key) +
-                                     "' is required)");
+      fail_at(m, nullptr, name,
+              "missing table [" + name + "] (key '" + std::string(key) + "' is required)");
     }
-    error(nullptr, key, "missing required key '" + std::string(key) + "'" +
-                            (unit.empty() ? "" : " [" + std::string(unit) + "]"));
+    error(nullptr, key,
+          "missing required key '" + std::string(key) + "'" +
+              (unit.empty() ? "" : " [" + std::string(unit) + "]"));
   }
 
   double real_of(const Value& v, std::string_view key, std::string_view unit,
                  const std::string& what) const {
     const std::string u = unit.empty() ? "" : " [" + std::string(unit) + "]";
     double x = 0;
-    if (v.is_floating()) x = v.as_floating();
-    else if (v.is_integer()) x = static_cast<double>(v.as_integer());  // users write end_time = 1
-    else error(&v, key, "expected " + what + u + ", got " + describe(v));
-    if (!std::isfinite(x)) error(&v, key, "expected a finite number" + u + ", got " + format_real(x));
+    if (v.is_floating())
+      x = v.as_floating();
+    else if (v.is_integer())
+      x = static_cast<double>(v.as_integer());  // users write end_time = 1
+    else
+      error(&v, key, "expected " + what + u + ", got " + describe(v));
+    if (!std::isfinite(x))
+      error(&v, key, "expected a finite number" + u + ", got " + format_real(x));
     return x;
   }
 
   void check_range(const Value& v, std::string_view key, double x, std::string_view unit,
                    const Range& range, const std::string& text) const {
     if (range.contains(x)) return;
-    error(&v, key, "value " + text + (unit.empty() ? "" : " " + std::string(unit)) +
-                       " is outside " + range.describe());
+    error(&v, key,
+          "value " + text + (unit.empty() ? "" : " " + std::string(unit)) + " is outside " +
+              range.describe());
   }
 
   std::optional<double> real(std::string_view key, std::string_view unit, const Range& range) {
@@ -661,7 +711,7 @@ Table::Table(Scene* scene, std::string name, const void* node)
     : scene_(scene), name_(std::move(name)), node_(node) {}
 
 Table::Impl Table::impl() const {
-  return Impl{scene_, *scene_->s_, name_, static_cast<const Value*>(node_)};
+  return Impl{*scene_->s_, name_, static_cast<const Value*>(node_)};
 }
 
 bool Table::present() const { return node_ != nullptr; }
@@ -711,7 +761,8 @@ std::string Table::get_choice(std::string_view key, std::string_view def,
   const Value* v = r.find(key);
   if (!v) return std::string(def);
   if (!v->is_string()) {
-    r.error(v, key, "expected one of " + join(choices, ", ") + " (a quoted string), got " + describe(*v));
+    r.error(v, key,
+            "expected one of " + join(choices, ", ") + " (a quoted string), got " + describe(*v));
   }
   const std::string s = v->as_string().str;
   if (!choices.empty() && std::find(choices.begin(), choices.end(), s) == choices.end())
@@ -752,12 +803,14 @@ std::array<bool, 3> Table::get_bool3(std::string_view key, std::array<bool, 3> d
   if (!v) return def;
   if (!v->is_array()) r.error(v, key, "expected [x, y, z] of true/false, got " + describe(*v));
   const auto& a = v->as_array();
-  if (a.size() != 3) r.error(v, key, "expected 3 components [x, y, z], got " + std::to_string(a.size()));
+  if (a.size() != 3)
+    r.error(v, key, "expected 3 components [x, y, z], got " + std::to_string(a.size()));
   std::array<bool, 3> out{};
   for (std::size_t i = 0; i < 3; ++i) {
     if (!a[i].is_boolean()) {
-      r.error(&a[i], key, "expected component " + std::to_string(i) + " to be true or false, got " +
-                              describe(a[i]));
+      r.error(&a[i], key,
+              "expected component " + std::to_string(i) + " to be true or false, got " +
+                  describe(a[i]));
     }
     out[i] = a[i].as_boolean();
   }
@@ -772,7 +825,8 @@ std::vector<Table> Table::array(std::string_view key, std::string_view doc) {
   if (r.m.schema_only) return {Table(scene_, full + "[0]", nullptr)};
   const Value* v = r.find(key);
   if (!v) return {};
-  if (!is_table_array(*v)) r.error(v, key, "expected an array of tables [[" + full + "]], got " + describe(*v));
+  if (!is_table_array(*v))
+    r.error(v, key, "expected an array of tables [[" + full + "]], got " + describe(*v));
   std::vector<Table> out;
   const auto& elements = v->as_array();
   for (std::size_t i = 0; i < elements.size(); ++i) {
@@ -786,7 +840,8 @@ Table Table::sub(std::string_view key, std::string_view doc) {
   Impl r = impl();
   r.record(key, "table", "", "", "", doc);
   const Value* v = r.find(key);
-  if (v && !v->is_table()) r.error(v, key, "expected a table [" + r.dotted(key) + "], got " + describe(*v));
+  if (v && !v->is_table())
+    r.error(v, key, "expected a table [" + r.dotted(key) + "], got " + describe(*v));
   return Table(scene_, r.dotted(key), v);
 }
 
@@ -828,7 +883,8 @@ Scene Scene::from_string(const std::string& text, const std::string& path,
   if (!overrides.empty() && !s->text.empty() && s->text.back() != '\n') s->text += '\n';
   for (const auto& o : overrides) {
     std::string line = o;
-    for (std::size_t p = 0; (p = line.find('\n', p)) != std::string::npos; p += 2) line.replace(p, 1, "\\n");
+    for (std::size_t p = 0; (p = line.find('\n', p)) != std::string::npos; p += 2)
+      line.replace(p, 1, "\\n");
     s->text += "# --set " + line + "\n";
   }
   return Scene(std::move(s));
@@ -844,7 +900,8 @@ Scene Scene::schema_only() {
 Table Scene::table(std::string_view name, std::string_view doc) {
   Model& m = *s_;
   const std::string n(name);
-  if (m.documented.emplace("", n).second) m.schema.push_back({"", n, "table", "", "", "", std::string(doc)});
+  if (m.documented.emplace("", n).second)
+    m.schema.push_back({"", n, "table", "", "", "", std::string(doc)});
   const auto& root = m.root.as_table();
   const auto it = root.find(n);
   if (it == root.end()) return Table(this, n, nullptr);
@@ -866,32 +923,40 @@ void Scene::finish() const {
   collect_unread(m, m.root, "", unread);
   if (unread.empty()) return;
   // Report the first in the file; overrides come after the file.
-  const auto first = std::min_element(unread.begin(), unread.end(), [](const Unread& a, const Unread& b) {
-    return std::make_pair(a.at.file == "--set", a.at.line) < std::make_pair(b.at.file == "--set", b.at.line);
-  });
+  const auto first =
+      std::min_element(unread.begin(), unread.end(), [](const Unread& a, const Unread& b) {
+        return std::make_pair(a.at.file == "--set", a.at.line) <
+               std::make_pair(b.at.file == "--set", b.at.line);
+      });
   std::string message = first->message;
   if (unread.size() > 1) message += " (and " + std::to_string(unread.size() - 1) + " more unknown)";
   throw InputError(first->at.file, first->at.line, first->key, message);
 }
 
 const std::string& Scene::path() const { return s_->path; }
+bool Scene::documenting() const { return s_->schema_only; }
 const std::string& Scene::text() const { return s_->text; }
 const std::vector<KeyDoc>& Scene::schema() const { return s_->schema; }
 
-// ---- schema_markdown ------------------------------------------------------------------------------
+// ---- schema_markdown
+// ------------------------------------------------------------------------------
 
 std::string schema_markdown(const std::vector<KeyDoc>& keys) {
   auto cell = [](const std::string& s) {
     std::string out;
     for (const char c : s) {
-      if (c == '|') out += "\\|";
-      else if (c == '\n') out += ' ';
-      else out += c;
+      if (c == '|')
+        out += "\\|";
+      else if (c == '\n')
+        out += ' ';
+      else
+        out += c;
     }
     return out;
   };
-  std::string md = "| table | key | type | unit | default | range | description |\n"
-                   "|---|---|---|---|---|---|---|\n";
+  std::string md =
+      "| table | key | type | unit | default | range | description |\n"
+      "|---|---|---|---|---|---|---|\n";
   for (const auto& k : keys) {
     md += "| " + cell(k.table) + " | " + cell(k.key) + " | " + cell(k.type) + " | " + cell(k.unit) +
           " | " + cell(k.default_value) + " | " + cell(k.range) + " | " + cell(k.doc) + " |\n";

@@ -106,6 +106,9 @@ class Scene {
   void finish() const;
 
   const std::string& path() const;
+  /// True for Scene::schema_only(): readers of optional tables with required keys read on, so
+  /// that the keys are documented, instead of returning early for an absent table.
+  bool documenting() const;
   /// The scene text as read, with the applied overrides appended as comments (stored in outputs).
   const std::string& text() const;
   /// Every key asked for so far, in the order first asked.

@@ -76,7 +76,8 @@ inline BruteList brute_force_list(const LatticeBody& b, double radius, Index lan
 /// surface of interest is the layer z = 0 (assert only on |x|, |y| <= 2, away from the sides).
 /// With wall_layers > 0, wall particles fill z = 1 .. wall_layers above the liquid for x <= wall_x_max.
 inline LatticeBody planar_slab(int hw = 8, int depth = 12, int wall_layers = 0,
-                               int wall_x_max = 1 << 20) {
+                               int wall_x_max = 1 << 20,
+                               kernels::KernelKind kernel = kernels::KernelKind::cubic_spike) {
   LatticeBody b;
   for (int i = -hw; i <= hw; ++i)
     for (int j = -hw; j <= hw; ++j) {
@@ -84,7 +85,7 @@ inline LatticeBody planar_slab(int hw = 8, int depth = 12, int wall_layers = 0,
       if (i <= wall_x_max)
         for (int k = 1; k <= wall_layers; ++k) b.add(i, j, k, Kind::wall);
     }
-  b.finish();
+  b.finish(kernel);
   return b;
 }
 

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -223,8 +224,9 @@ TEST(DensityCorrectionNumeric, AllKernelsMonotoneAndHalfAtSurface) {
         EXPECT_LT(R, 1.0);
         EXPECT_LE(R, prev + 1e-15) << jk::kernel_name(kind) << " d = " << d << " k = " << k;
         prev = R;
-        if (d < 3.0)
+        if (d < 3.0) {
           EXPECT_LT(jk::empty_ratio_numeric(kind, d, k - 0.05), R) << jk::kernel_name(kind);
+        }
       }
     }
   }
@@ -240,7 +242,9 @@ TEST(DensityCorrectionWendland, ClosedFormMatchesQuadrature) {
       EXPECT_EQ(jk::empty_ratio_wendland_c2(d, k), 0.0);
       continue;
     }
-    if (k == 0.0) EXPECT_NEAR(jk::empty_ratio_wendland_c2(d, k), planar_wendland(d), 1e-15);
+    if (k == 0.0) {
+      EXPECT_NEAR(jk::empty_ratio_wendland_c2(d, k), planar_wendland(d), 1e-15);
+    }
     if (jk::empty_ratio_branch(d, k) != EmptyRatioBranch::regular) continue;
     const double Rc = jk::empty_ratio_wendland_c2(d, k);
     const double Rn = jk::empty_ratio_numeric(KernelKind::wendland_c2, d, k);

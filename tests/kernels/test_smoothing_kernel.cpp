@@ -100,7 +100,9 @@ TEST_P(KernelTest, LatticeSumIndependentOfH) {
   EXPECT_NEAR(s2, s1, 1e-12 * s1);
 }
 
-// The template path (Kernel<K>) and the run-time path agree bit for bit.
+// The template path (Kernel<K>) and the run-time path agree (to rounding: FMA contraction may differ
+// between the two inlining contexts under -march=native; 3 - r/h near the support edge then carries a
+// relative error of a few 1e-14).
 TEST_P(KernelTest, TemplateAndRuntimeAgree) {
   const KernelKind kind = GetParam();
   jk::with_kernel(kind, [&]<KernelKind K>() {
@@ -108,8 +110,9 @@ TEST_P(KernelTest, TemplateAndRuntimeAgree) {
     EXPECT_DOUBLE_EQ(kern.support(), 3e-5);
     for (int i = 0; i < 40; ++i) {
       const double r = 0.08e-5 * i;
-      EXPECT_EQ(kern.W(r), jk::kernel_w(kind, r, 1e-5));
-      EXPECT_EQ(kern.dW(r), jk::kernel_dw(kind, r, 1e-5));
+      const double w = jk::kernel_w(kind, r, 1e-5), dw = jk::kernel_dw(kind, r, 1e-5);
+      EXPECT_NEAR(kern.W(r), w, 1e-12 * std::abs(w));
+      EXPECT_NEAR(kern.dW(r), dw, 1e-12 * std::abs(dw));
     }
     return 0;
   });

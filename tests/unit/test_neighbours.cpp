@@ -1,8 +1,8 @@
 /// @file test_neighbours.cpp
 /// Neighbour search (neighbour_search.hpp) against an O(N^2) brute force with minimum-image
 /// distances on periodic axes: the neighbours of every particle, by id and image shift, must be the
-/// same set. Also the Morton sort (every field follows its particle), lane padding, periodic ghosts,
-/// the skin criterion through periodic wraps, and ghost refreshes.
+/// same set. Also the Morton sort (every field follows its particle), lane padding, periodic
+/// ghosts, the skin criterion through periodic wraps, and ghost refreshes.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -51,16 +51,14 @@ void fill(ParticleStore& st, const std::vector<Point>& points) {
   }
 }
 
-/// Every field of particle i (every HALO field for a ghost i of `source`) is what fill() gave the
-/// particle with its id.
-void expect_fields_follow_ids(ParticleStore& st, const std::vector<Point>& points, Index i,
-                              Index source) {
-  const std::int64_t id = st.id()[source];
-  ASSERT_EQ(st.id()[i], id);
+/// Every SORT field of local i is what fill() gave the particle with its id (fields without SORT
+/// are per-pass scratch, undefined after a sort).
+void expect_fields_follow_ids(ParticleStore& st, const std::vector<Point>& points, Index i) {
+  const std::int64_t id = st.id()[i];
   for (int f = 0; f < field_count; ++f) {
     const Field field = Field(f);
-    if (!st.has(field) || field == Field::r || field == Field::r_build || field == Field::id) continue;
-    if (i != source && !(field_table[f].flags & HALO)) continue;
+    const bool own = field == Field::r || field == Field::r_build || field == Field::id;
+    if (!st.has(field) || own || !(field_table[f].flags & SORT)) continue;
     const FieldType t = field_table[f].type;
     if (t == FieldType::I) ASSERT_EQ(st.i32(field)[i], tag(id, f, 0)) << field_table[f].name;
     else if (t == FieldType::L) ASSERT_EQ(st.i64(field)[i], tag(id, f, 0)) << field_table[f].name;
@@ -68,8 +66,20 @@ void expect_fields_follow_ids(ParticleStore& st, const std::vector<Point>& point
       for (int c = 0; c < components(t); ++c)
         ASSERT_EQ(st.real(field, c)[i], Real(tag(id, f, c))) << field_table[f].name;
   }
-  if (i == source) {
-    for (int a = 0; a < 3; ++a) ASSERT_EQ(st.real(Field::r, a)[i], Real(points[id][a]));
+  for (int a = 0; a < 3; ++a) ASSERT_EQ(st.real(Field::r, a)[i], Real(points[id][a]));
+}
+
+/// Every HALO field of ghost g equals that of its source.
+void expect_ghost_copies_source(ParticleStore& st, Index g, Index src) {
+  for (int f = 0; f < field_count; ++f) {
+    const Field field = Field(f);
+    if (!st.has(field) || field == Field::r || !(field_table[f].flags & HALO)) continue;
+    const FieldType t = field_table[f].type;
+    if (t == FieldType::I) ASSERT_EQ(st.i32(field)[g], st.i32(field)[src]) << field_table[f].name;
+    else if (t == FieldType::L) ASSERT_EQ(st.i64(field)[g], st.i64(field)[src]) << field_table[f].name;
+    else
+      for (int c = 0; c < components(t); ++c)
+        ASSERT_EQ(st.real(field, c)[g], st.real(field, c)[src]) << field_table[f].name;
   }
 }
 
@@ -100,7 +110,8 @@ std::vector<std::vector<Neighbour>> brute_force(const std::vector<Point>& points
 }
 
 /// Checks the list of `ns` on `st` (built from `points`) against the brute force, and the padding.
-void expect_list_matches(ParticleStore& st, const NeighbourSearch& ns, const std::vector<Point>& points) {
+void expect_list_matches(ParticleStore& st, const NeighbourSearch& ns,
+                         const std::vector<Point>& points) {
   const Box& box = ns.box();
   const auto expect = brute_force(points, box, ns.params().support + ns.params().skin);
   const PairListView list = ns.list();
@@ -156,14 +167,14 @@ void check_case(const std::vector<Point>& points, const Params& params, const Bo
   EXPECT_EQ(ns.stats().builds, 1);
   expect_list_matches(st, ns, points);
   for (Index i = 0; i < st.n_local(); ++i) {
-    expect_fields_follow_ids(st, points, i, i);
+    expect_fields_follow_ids(st, points, i);
     for (int a = 0; a < 3; ++a) ASSERT_EQ(st.real(Field::r_build, a)[i], st.real(Field::r, a)[i]);
   }
   ASSERT_EQ(ns.ghost_source().size(), static_cast<std::size_t>(st.n_ghost()));
   for (Index k = 0; k < st.n_ghost(); ++k) {
     const Index g = st.n_local() + k, src = ns.ghost_source()[k];
     ASSERT_LT(src, st.n_local());
-    expect_fields_follow_ids(st, points, g, src);
+    expect_ghost_copies_source(st, g, src);
     for (int a = 0; a < 3; ++a)
       ASSERT_EQ(st.real(Field::r, a)[g], st.real(Field::r, a)[src] + ns.ghost_shift()[k][a]);
   }
@@ -282,8 +293,8 @@ TEST(NeighbourSearch, TinyPeriodicBoxOfTwiceTheListRadius) {
   const double r_l = 0.5;
   check_case(uniform(300, {0, 0, 0}, {1, 1, 1}, 8), params_for(0.45, 0.05),
              periodic_box(2 * r_l, {true, true, true}));
-  EXPECT_THROW(NeighbourSearch(params_for(0.45, 0.05), periodic_box(2 * r_l * (1 - 1e-9), {false, true, false})),
-               std::invalid_argument);
+  const Box too_small = periodic_box(2 * r_l * (1 - 1e-9), {false, true, false});
+  EXPECT_THROW(NeighbourSearch(params_for(0.45, 0.05), too_small), std::invalid_argument);
 }
 
 TEST(NeighbourSearch, GhostsOfFacesEdgesAndCorners) {

@@ -16,9 +16,10 @@ TEST(ParticleStore, AllocatesOnlyFieldsOfEnabledOwners) {
   EXPECT_TRUE(bare.has(Field::rho));
   EXPECT_FALSE(bare.has(Field::colour));
   EXPECT_THROW(bare.colour(), std::logic_error);
-  ParticleStore st([](std::string_view o) { return o == "surface_tension"; });
+  ParticleStore st([](std::string_view o) { return o == "free_surface"; });
   EXPECT_TRUE(st.has(Field::colour));
   EXPECT_TRUE(st.has(Field::n_hat));
+  EXPECT_FALSE(st.has(Field::a_s));
   EXPECT_FALSE(st.has(Field::v_wall));
 }
 

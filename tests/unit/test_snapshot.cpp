@@ -48,10 +48,29 @@ const std::map<std::string, std::string> attributes = {
     {"scene_path", "cases/small/test.toml"},
     {"git_hash", "0123456789ab"}};
 
-/// `n` locals with density and surface tension on, each field a known function of the index,
-/// followed by two ghosts with values no local has.
-ParticleStore make_store(Index n) {
-  ParticleStore st([](std::string_view o) { return o == "density" || o == "surface_tension"; });
+/// Expectations follow fields.def rather than repeat it: these list its fields by flag and type.
+std::vector<const FieldInfo*> fields_where(bool (*pred)(const FieldInfo&)) {
+  std::vector<const FieldInfo*> out;
+  for (const FieldInfo& fi : field_table)
+    if (pred(fi)) out.push_back(&fi);
+  return out;
+}
+bool is_out(const FieldInfo& fi) { return (fi.flags & OUT) != 0; }
+std::size_t count_out(FieldType t) {
+  std::size_t n = 0;
+  for (const FieldInfo& fi : field_table) n += is_out(fi) && fi.type == t;
+  return n;
+}
+Field field_named(std::string_view name) {
+  for (int f = 0; f < field_count; ++f)
+    if (field_table[f].name == name) return Field(f);
+  throw std::logic_error("no field " + std::string(name));
+}
+
+/// `n` locals with every effect on (all fields allocated); each core field and every Sym3
+/// component (10 c + i) a known function of the index; then two ghosts no local resembles.
+ParticleStore make_store(Index n, bool effects_on = true) {
+  ParticleStore st([effects_on](std::string_view) { return effects_on; });
   st.append_local(n);
   for (Index i = 0; i < n; ++i) {
     st.r().x[i] = Real(0.1 * i);
@@ -64,9 +83,9 @@ ParticleStore make_store(Index n) {
     st.rho()[i] = Real(1000 + i);
     st.p()[i] = Real(10.0 * i);
     st.kind()[i] = i % 3;
-    st.colour()[i] = Real(i % 2);
-    st.surf()[i] = i % 2;
-    for (int c = 0; c < 6; ++c) st.real(Field::Linv, c)[i] = Real(10 * c + i);
+    for (int f = 0; f < field_count; ++f)
+      if (field_table[f].type == FieldType::S && st.has(Field(f)))
+        for (int c = 0; c < 6; ++c) st.real(Field(f), c)[i] = Real(10 * c + i);
   }
   const Index n_ghost = 2;
   st.set_ghost_count(n_ghost);
@@ -106,19 +125,20 @@ TEST_F(Snapshot, WritesLocalOutFieldsWithValuesTypesAndShapes) {
 
   SnapshotReader rd(first);
   const auto names = rd.datasets();
-  for (const char* f : {"r", "position", "v", "m", "rho", "p", "kind", "id", "wsum", "corr",
-                        "d_surf", "colour", "surf", "grad_c", "n_hat", "kappa", "kappa_f"})
-    EXPECT_TRUE(contains(names, f)) << f;
-  for (const char* f : {"a", "r_build", "Linv", "v_wall", "r_x", "v_x"})
-    EXPECT_FALSE(contains(names, f)) << f;
+  for (const FieldInfo* fi : fields_where(is_out))
+    EXPECT_TRUE(contains(names, std::string(fi->name))) << fi->name;
+  for (const FieldInfo* fi : fields_where([](const FieldInfo& f) { return !is_out(f); }))
+    EXPECT_FALSE(contains(names, std::string(fi->name))) << fi->name;
+  EXPECT_TRUE(contains(names, "position"));
+  EXPECT_EQ(names.size(), fields_where(is_out).size() + 1);  // no r_x, v_x, ...
 
   EXPECT_EQ(rd.shape("/particles/position"), (std::vector<std::uint64_t>{n, 3}));
   EXPECT_EQ(rd.shape("/particles/v"), (std::vector<std::uint64_t>{n, 3}));
   EXPECT_EQ(rd.shape("/particles/rho"), (std::vector<std::uint64_t>{n}));
-  EXPECT_EQ(rd.type("/particles/rho"), (StoredType{StoredType::Class::floating, sizeof(Real)}));
-  EXPECT_EQ(rd.type("/particles/position"), (StoredType{StoredType::Class::floating, sizeof(Real)}));
+  const StoredType real_type{StoredType::Class::floating, sizeof(Real)};
+  EXPECT_EQ(rd.type("/particles/rho"), real_type);
+  EXPECT_EQ(rd.type("/particles/position"), real_type);
   EXPECT_EQ(rd.type("/particles/kind"), (StoredType{StoredType::Class::integer, 4}));
-  EXPECT_EQ(rd.type("/particles/surf"), (StoredType{StoredType::Class::integer, 4}));
   EXPECT_EQ(rd.type("/particles/id"), (StoredType{StoredType::Class::integer, 8}));
 
   const auto pos = rd.read_double("/particles/position");
@@ -157,6 +177,11 @@ TEST_F(Snapshot, WritesLocalOutFieldsWithValuesTypesAndShapes) {
   EXPECT_FALSE(rd.has_attribute("no_such_attribute"));
   EXPECT_FALSE(rd.has_dataset("/particles/no_such_field"));
   EXPECT_FALSE(rd.has_dataset("/no_such_group/rho"));
+  // The XDMF topology's connectivity: 0..n-1 as int32.
+  EXPECT_EQ(rd.type("/xdmf/polyvertex"), (StoredType{StoredType::Class::integer, 4}));
+  const auto vertex = rd.read_int64("/xdmf/polyvertex");
+  ASSERT_EQ(vertex.size(), std::size_t(n));
+  for (Index i = 0; i < n; ++i) EXPECT_EQ(vertex[i], i);
 
   // A second snapshot gets the next number and the new values; the first is untouched.
   for (Index i = 0; i < n; ++i) st.rho()[i] = Real(2000 + i);
@@ -204,6 +229,7 @@ TEST_F(Snapshot, EmptySnapshotIsValid) {
   EXPECT_EQ(rd.shape("/particles/rho"), (std::vector<std::uint64_t>{0}));
   EXPECT_TRUE(rd.read_double("/particles/rho").empty());
   EXPECT_TRUE(rd.read_int64("/particles/id").empty());
+  EXPECT_EQ(rd.shape("/xdmf/polyvertex"), (std::vector<std::uint64_t>{0}));
   EXPECT_EQ(rd.attribute_int64("n_particles"), 0);
   const std::string xmf = read_text(dir_ / "series.xmf");
   EXPECT_NE(xmf.find("NumberOfElements=\"0\""), std::string::npos);
@@ -214,21 +240,37 @@ TEST_F(Snapshot, WritesExtraFieldsAndSkipsThoseOfEffectsThatAreOff) {
   const Index n = 4;
   ParticleStore st = make_store(n);
   SnapshotOptions opt;
-  opt.extra_fields = {"a", "Linv", "v_wall"};  // walls are off: v_wall does not exist
+  // The acceleration (core, Vec3, not OUT) and every Sym3 field (not OUT either).
+  ASSERT_FALSE(is_out(info(field_named("a"))));
+  const auto sym = fields_where([](const FieldInfo& f) { return f.type == FieldType::S; });
+  ASSERT_FALSE(sym.empty());
+  opt.extra_fields = {"a"};
+  for (const FieldInfo* fi : sym) opt.extra_fields.emplace_back(fi->name);
   SnapshotWriter writer(dir_, opt, attributes);
   SnapshotReader rd(writer.write(st, 0, 0));
-  EXPECT_EQ(rd.shape("/particles/a"), (std::vector<std::uint64_t>{n, 3}));
-  EXPECT_EQ(rd.shape("/particles/Linv"), (std::vector<std::uint64_t>{n, 6}));
-  EXPECT_FALSE(rd.has_dataset("/particles/v_wall"));
-  EXPECT_EQ(rd.attribute_string("components", "/particles/Linv"), "xx yy zz xy yz xz");
-  // Stored in Tensor6 order; fields.def order is xx xy xz yy yz zz and Linv_c[i] = 10 c + i.
-  const auto linv = rd.read_double("/particles/Linv");
-  const int stored_from[6] = {0, 3, 5, 1, 4, 2};
-  for (Index i = 0; i < n; ++i)
-    for (int c = 0; c < 6; ++c) EXPECT_EQ(linv[6 * i + c], 10.0 * stored_from[c] + i);
   const std::string xmf = read_text(dir_ / "series.xmf");
-  EXPECT_NE(xmf.find("Name=\"Linv\" AttributeType=\"Tensor6\""), std::string::npos);
+  EXPECT_EQ(rd.shape("/particles/a"), (std::vector<std::uint64_t>{n, 3}));
   EXPECT_NE(xmf.find("Name=\"a\" AttributeType=\"Vector\""), std::string::npos);
+  for (const FieldInfo* fi : sym) {
+    const std::string path = "/particles/" + std::string(fi->name);
+    EXPECT_EQ(rd.shape(path), (std::vector<std::uint64_t>{n, 6}));
+    EXPECT_EQ(rd.attribute_string("components", path), "xx yy zz xy yz xz");
+    // Stored in Tensor6 order; fields.def order is xx xy xz yy yz zz and component c = 10 c + i.
+    const auto values = rd.read_double(path);
+    const int stored_from[6] = {0, 3, 5, 1, 4, 2};
+    for (Index i = 0; i < n; ++i)
+      for (int c = 0; c < 6; ++c) EXPECT_EQ(values[6 * i + c], 10.0 * stored_from[c] + i);
+    EXPECT_NE(xmf.find("Name=\"" + std::string(fi->name) + "\" AttributeType=\"Tensor6\""),
+              std::string::npos);
+  }
+
+  // With every effect off, an extra field of an effect exists in no store: skipped, no error.
+  const auto* effect_field = fields_where([](const FieldInfo& f) { return f.owner != "core"; })[0];
+  SnapshotOptions off;
+  off.extra_fields = {std::string(effect_field->name)};
+  ParticleStore core_only = make_store(n, false);
+  SnapshotReader rd_off(SnapshotWriter(dir_ / "off", off, attributes).write(core_only, 0, 0));
+  EXPECT_FALSE(rd_off.has_dataset("/particles/" + std::string(effect_field->name)));
 }
 
 TEST_F(Snapshot, RejectsUnknownExtraFieldListingValidNames) {
@@ -280,15 +322,21 @@ TEST_F(Snapshot, XdmfSeriesListsEverySnapshotInTimeOrder) {
   EXPECT_EQ(count(xmf, "<Time Value="), 3u);
   EXPECT_EQ(count(xmf, "TopologyType=\"Polyvertex\" NumberOfElements=\"5\""), 3u);
   EXPECT_EQ(count(xmf, "<Geometry GeometryType=\"XYZ\">"), 3u);
+  EXPECT_EQ(count(xmf, ":/xdmf/polyvertex</DataItem>\n        </Topology>"), 3u);
   for (const char* f : {"snap_000000.h5", "snap_000001.h5", "snap_000002.h5"}) {
     EXPECT_EQ(count(xmf, std::string(">") + f + ":/particles/position<"), 1u) << f;
-    EXPECT_EQ(count(xmf, std::string(">") + f + ":/particles/"), 16u) << f;  // geometry + 15 fields
+    // the geometry and one attribute per OUT field other than r
+    EXPECT_EQ(count(xmf, std::string(">") + f + ":/particles/"), fields_where(is_out).size()) << f;
   }
   const std::string real_item =
       "NumberType=\"Float\" Precision=\"" + std::to_string(sizeof(Real)) + "\"";
-  EXPECT_EQ(count(xmf, "Dimensions=\"5 3\" " + real_item), 3u * 4);  // r, v, grad_c, n_hat
-  EXPECT_EQ(count(xmf, "Dimensions=\"5\" NumberType=\"Int\" Precision=\"4\""), 3u * 2);  // kind, surf
-  EXPECT_EQ(count(xmf, "Dimensions=\"5\" NumberType=\"Int\" Precision=\"8\""), 3u);      // id
+  EXPECT_EQ(count(xmf, "Dimensions=\"5 3\" " + real_item), 3 * count_out(FieldType::V));
+  EXPECT_EQ(count(xmf, "Dimensions=\"5\" " + real_item), 3 * count_out(FieldType::R));
+  // int32 fields and the topology's connectivity
+  EXPECT_EQ(count(xmf, "Dimensions=\"5\" NumberType=\"Int\" Precision=\"4\""),
+            3 * (count_out(FieldType::I) + 1));
+  EXPECT_EQ(count(xmf, "Dimensions=\"5\" NumberType=\"Int\" Precision=\"8\""),
+            3 * count_out(FieldType::L));
   EXPECT_EQ(count(xmf, "<Attribute Name=\"rho\" AttributeType=\"Scalar\" Center=\"Node\">"), 3u);
   EXPECT_EQ(count(xmf, "<Attribute Name=\"v\" AttributeType=\"Vector\""), 3u);
   EXPECT_EQ(count(xmf, "<Attribute Name=\"r\""), 0u);  // the geometry is not repeated

@@ -1,0 +1,119 @@
+/// @file free_surface.cpp
+#include "physics/free_surface/free_surface.hpp"
+
+#include <algorithm>
+
+#include "scene/scene.hpp"
+
+namespace jetsph::physics {
+
+using particles::Field;
+using scene::Range;
+
+std::unique_ptr<Effect> FreeSurface::from_scene(scene::Scene& scene, const Model& model) {
+  auto t = scene.table("free_surface", "free-surface detection, normals, curvature and density correction (§3–4)");
+  const bool tension = scene.has_table("surface_tension");
+  Params p;
+  auto& c = p.colour;
+  c.kernel = model.kernel, c.h = model.h, c.rho0 = model.eos.rho0, c.dx = model.dx;
+  c.c_surf = t.get_real("c_surf", c.c_surf, "-", Range::open_closed(0.0, 1.0),
+                        "colour below which a fluid particle is a surface particle (E19)");
+  c.det_min = t.get_real("det_min", c.det_min, "-", Range::non_negative(),
+                         "det L below this uses L^-1 = I (E18)");
+  c.cover_vector = t.get_bool("cover_vector", c.cover_vector, "surface flag by the cover vector (E19 alternative)");
+  auto& g = p.gradient;
+  g.kernel = model.kernel, g.h = model.h, g.rho0 = model.eos.rho0, g.dx = model.dx;
+  g.Lambda = t.get_real("Lambda", g.Lambda, "-", Range::positive(), "delta-function scale Λ (E21, D5)");
+  g.literal_normal = t.get_bool("literal_normal", g.literal_normal,
+                                "paper-literal normal Σ V (1/c_i + 1/c_j) ∇~W (D5; fails the lattice checks)");
+  g.delta_off_dx = t.get_real("surface_offset", g.delta_off_dx, "dx", Range::closed(0.0, 2.0),
+                              "offset added to the nearest-surface distance (E16, D9)");
+  auto& k = p.curvature;
+  k.kernel = model.kernel, k.h = model.h, k.rho0 = model.eos.rho0;
+  k.c_band = t.get_real("c_band", k.c_band, "-", Range::open_closed(0.0, 1.0),
+                        "colour below which a particle is in the curvature band (E23)");
+  k.band = t.get_bool("band", k.band, "curvature over the band only (E23); false: all neighbours (D6)");
+  auto& e = p.extension;
+  e.kernel = model.kernel, e.h = model.h, e.c_band = k.c_band, e.band = k.band;
+  e.F_min = t.get_real("force_set", e.F_min, "-", Range::non_negative(),
+                       "|g| h above which a particle is in the force set F (E21)");
+  p.density_correction = t.get_bool("density_correction", true, "geometric density correction C_i (E11–E16)");
+  p.use_curvature_in_correction = t.get_bool("correction_curvature", true,
+                                             "use the surface curvature in C_i (else planar, k = 0)");
+  p.correction.kernel = model.kernel;
+  p.correction.offset_in_dx = g.delta_off_dx;
+  p.correction.literal_curvature =
+      t.get_bool("literal_curvature", false, "use κ instead of the mean curvature κ/2 in C_i (D8)");
+  p.cap_correction = t.get_bool("cap_correction", false, "cap C_i Σ W_ij at the bulk lattice sum (§3.3 safeguard)");
+  p.curvature_needed = tension || (p.density_correction && p.use_curvature_in_correction);
+  if (!t.present() && !tension) return nullptr;
+  return std::make_unique<FreeSurface>(p);
+}
+
+void FreeSurface::before_density(StepContext& ctx) {
+  auto& s = ctx.store;
+  auto& nb = ctx.search;
+  const auto list = nb.list();
+  const auto r = s.r();
+  const auto L = s.Linv();
+  const auto g = s.grad_c(), n = s.n_hat();
+  const Real* m = s.m();
+  const std::int32_t* kind = s.kind();
+  auto& T = ctx.timers;
+  {
+    ScopedTimer t(T, T.id(kernels::ColourMatrixStage::name));
+    kernels::colour_matrix_ref({r.x, r.y, r.z, m, kind}, {s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf()},
+                               list, p_.colour);
+    nb.refresh_ghosts(s, Field::colour);
+    nb.refresh_ghosts(s, Field::Linv);
+    nb.refresh_ghosts(s, Field::surf);
+  }
+  {
+    ScopedTimer t(T, T.id(kernels::ColourGradientStage::name));
+    kernels::colour_gradient_ref({r.x, r.y, r.z, m, kind, s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf()},
+                                 {g.x, g.y, g.z, s.delta(), n.x, n.y, n.z, s.d_surf(), s.nearest()}, list,
+                                 p_.gradient);
+    nb.refresh_ghosts(s, Field::n_hat);
+  }
+  if (p_.curvature_needed) {
+    {
+      ScopedTimer t(T, T.id(kernels::CurvatureStage::name));
+      kernels::curvature_ref({r.x, r.y, r.z, m, kind, s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, n.x, n.y, n.z},
+                             {s.kappa()}, list, p_.curvature);
+      nb.refresh_ghosts(s, Field::kappa);
+    }
+    {
+      ScopedTimer t(T, T.id(kernels::CurvatureExtensionStage::name));
+      kernels::curvature_extension_ref({r.x, r.y, r.z, kind, s.colour(), s.surf(), g.x, g.y, g.z, s.kappa()},
+                                       {s.kappa_f()}, list, p_.extension);
+      nb.refresh_ghosts(s, Field::kappa_f);
+    }
+  } else {
+    std::fill_n(s.kappa_f(), s.size(), Real(0));
+  }
+  if (!p_.density_correction) return;
+  // Step 6 of §8: C_i from E12–E16 with κ^F of the nearest surface particle s(i).
+  ScopedTimer t(T, T.id("density_correction"));
+  const Index nl = s.n_local();
+  const Real* d = s.d_surf();
+  const Index* near = s.nearest();
+  const Real* kf = s.kappa_f();
+  Real* corr = s.corr();
+  const double h = ctx.model.h;
+  const bool curv = p_.use_curvature_in_correction;
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < nl; ++i) {
+    if (kind[i] != static_cast<std::int32_t>(Kind::fluid) || near[i] < 0) continue;  // C_i = 1
+    const double kh = curv ? double(kf[near[i]]) * h : 0.0;
+    corr[i] = Real(kernels::correction_factor(p_.correction, double(d[i]) / h, kh));
+  }
+  if (!p_.cap_correction) return;
+  // §3.3 safeguard: never exceed the bulk kernel sum, C_i Σ_j W_ij <= S~/dx³ (Σ W is pass A's).
+  const Real* wsum = s.wsum();
+  const double bulk = ctx.model.lattice_sum / (ctx.model.dx * ctx.model.dx * ctx.model.dx);
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < nl; ++i)
+    if (wsum[i] > 0) corr[i] = Real(std::min(double(corr[i]), std::max(1.0, bulk / double(wsum[i]))));
+}
+
+}  // namespace jetsph::physics
