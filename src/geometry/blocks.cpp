@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "core/error.hpp"
 #include "scene/scene.hpp"
@@ -24,6 +25,13 @@ bool Block::contains(const std::array<double, 3>& x) const {
       const double r2 = db * db + dc * dc;
       return r2 < radius * radius && r2 >= inner_radius * inner_radius;
     }
+    case Shape::perturbed_cylinder: {
+      const int a = axis, b = (axis + 1) % 3, c = (axis + 2) % 3;
+      if (x[a] < extent[0] || x[a] >= extent[1]) return false;
+      const double db = x[b] - center[b], dc = x[c] - center[c];
+      const double r = radius * (1 + amplitude * std::cos(2 * std::numbers::pi * (x[a] - center[a]) / wavelength));
+      return db * db + dc * dc < r * r;
+    }
     case Shape::ellipsoid: {
       double s = 0;
       for (int k = 0; k < 3; ++k) {
@@ -43,10 +51,13 @@ void Block::bounds(std::array<double, 3>& l, std::array<double, 3>& h) const {
       for (int k = 0; k < 3; ++k) l[k] = center[k] - radius, h[k] = center[k] + radius;
       return;
     case Shape::cylinder:
-      for (int k = 0; k < 3; ++k) l[k] = center[k] - radius, h[k] = center[k] + radius;
+    case Shape::perturbed_cylinder: {
+      const double r = radius * (1 + amplitude);  // amplitude = 0 for a plain cylinder
+      for (int k = 0; k < 3; ++k) l[k] = center[k] - r, h[k] = center[k] + r;
       l[axis] = extent[0];
       h[axis] = extent[1];
       return;
+    }
     case Shape::ellipsoid:
       for (int k = 0; k < 3; ++k) l[k] = center[k] - semi_axes[k], h[k] = center[k] + semi_axes[k];
       return;
@@ -62,8 +73,8 @@ std::vector<Block> read_blocks(scene::Scene& scene) {
     const std::string kind = t.get_choice("kind", "fluid", {"fluid", "wall", "buffer", "empty"},
                                           "particle kind of the sites inside; empty removes sites");
     b.kind = kind == "fluid" ? 0 : kind == "wall" ? 1 : kind == "buffer" ? 2 : -1;
-    const std::string shape = t.get_choice("shape", "box", {"box", "sphere", "cylinder", "ellipsoid"},
-                                           "solid shape");
+    const std::string shape = t.get_choice(
+        "shape", "box", {"box", "sphere", "cylinder", "ellipsoid", "perturbed_cylinder"}, "solid shape");
     b.velocity = t.get_vec3("velocity", {0.0, 0.0, 0.0}, "m s^-1", "initial velocity");
     if (shape == "box") {
       b.shape = Shape::box;
@@ -75,18 +86,29 @@ std::vector<Block> read_blocks(scene::Scene& scene) {
       b.shape = Shape::sphere;
       b.center = t.require_vec3("center", "m", "centre (sphere, cylinder, ellipsoid)");
       b.radius = t.require_real("radius", "m", Range::positive(), "radius (sphere, cylinder)");
-    } else if (shape == "cylinder") {
-      b.shape = Shape::cylinder;
+    } else if (shape == "cylinder" || shape == "perturbed_cylinder") {
+      b.shape = shape == "cylinder" ? Shape::cylinder : Shape::perturbed_cylinder;
       b.center = t.require_vec3("center", "m", "centre (sphere, cylinder, ellipsoid)");
       b.radius = t.require_real("radius", "m", Range::positive(), "radius (sphere, cylinder)");
-      b.inner_radius = t.get_real("inner_radius", 0.0, "m", Range::non_negative(),
-                                  "inner radius of a tube (cylinder)");
+      if (b.shape == Shape::cylinder) {
+        b.inner_radius = t.get_real("inner_radius", 0.0, "m", Range::non_negative(),
+                                    "inner radius of a tube (cylinder)");
+      } else {
+        b.amplitude = t.require_real("amplitude", "-", Range::closed(0.0, 0.9),
+                                     "relative radius perturbation ε of r = radius [1 + ε cos(2π s/λ)], "
+                                     "s from center along the axis (perturbed_cylinder)");
+        b.wavelength = t.require_real("wavelength", "m", Range::positive(),
+                                      "perturbation wavelength λ (perturbed_cylinder)");
+      }
       const std::string ax = t.get_choice("axis", "z", {"x", "y", "z"}, "cylinder axis");
       b.axis = ax[0] - 'x';
       const auto e = t.require_vec3("extent", "m", "cylinder [start, end, unused] along its axis");
       b.extent = {e[0], e[1]};
       if (t.present() && b.extent[1] <= b.extent[0]) t.fail("extent", "cylinder extent end must exceed its start");
       if (t.present() && b.inner_radius >= b.radius) t.fail("inner_radius", "inner radius must be below the radius");
+      b.parabolic = t.get_choice("profile", "uniform", {"uniform", "parabolic"},
+                                 "cylinder velocity profile: uniform, or parabolic with `velocity` as the mean") ==
+                    "parabolic";
     } else {
       b.shape = Shape::ellipsoid;
       b.center = t.require_vec3("center", "m", "centre (sphere, cylinder, ellipsoid)");
@@ -137,9 +159,16 @@ Index fill_lattice(particles::ParticleStore& store, const std::vector<Block>& bl
     r.y[i] = Real(sites[s].x[1]);
     r.z[i] = Real(sites[s].x[2]);
     rb.x[i] = r.x[i], rb.y[i] = r.y[i], rb.z[i] = r.z[i];
-    v.x[i] = Real(sites[s].block->velocity[0]);
-    v.y[i] = Real(sites[s].block->velocity[1]);
-    v.z[i] = Real(sites[s].block->velocity[2]);
+    const Block& b = *sites[s].block;
+    double f = 1.0;
+    if (b.parabolic) {
+      const int p = (b.axis + 1) % 3, q = (b.axis + 2) % 3;
+      const double dp = sites[s].x[p] - b.center[p], dq = sites[s].x[q] - b.center[q];
+      f = 2.0 * std::max(0.0, 1.0 - (dp * dp + dq * dq) / (b.radius * b.radius));
+    }
+    v.x[i] = Real(f * b.velocity[0]);
+    v.y[i] = Real(f * b.velocity[1]);
+    v.z[i] = Real(f * b.velocity[2]);
     store.m()[i] = Real(mass);
     store.rho()[i] = Real(rho0);
     store.kind()[i] = sites[s].block->kind;

@@ -17,7 +17,7 @@ class Scene;
 
 namespace jetsph::geometry {
 
-enum class Shape { box, sphere, cylinder, ellipsoid };
+enum class Shape { box, sphere, cylinder, ellipsoid, perturbed_cylinder };
 
 struct Block {
   int kind = 0;                         // Kind value, or -1 for empty
@@ -28,7 +28,10 @@ struct Block {
   int axis = 2;                         // cylinder axis (0 x, 1 y, 2 z)
   std::array<double, 2> extent{};       // cylinder extent along its axis [m]
   std::array<double, 3> semi_axes{};    // ellipsoid [m]
-  std::array<double, 3> velocity{};     // initial velocity [m s^-1]
+  double amplitude = 0, wavelength = 0; // perturbed cylinder r(s) = radius [1 + amplitude cos(2π s/wavelength)],
+                                        // s = axial distance from center [-, m] (Rayleigh–Plateau, §9.5)
+  std::array<double, 3> velocity{};     // initial (mean) velocity [m s^-1]
+  bool parabolic = false;               // cylinder: v = 2 velocity (1 − r²/R²) (§7.5, paper eq. 17)
   bool contains(const std::array<double, 3>& x) const;
   /// Bounding box of the solid.
   void bounds(std::array<double, 3>& lo_out, std::array<double, 3>& hi_out) const;

@@ -61,7 +61,10 @@ Simulation::Simulation(scene::Scene& scene)
       box_(read_box(scene)),
       effects_(physics::make_effects(scene, model_)),
       store_([&](std::string_view owner) { return physics::effect_enabled(scene, owner); }) {
-  for (const auto& e : effects_) walls_on_ = walls_on_ || e->name() == "walls";
+  for (const auto& e : effects_) {
+    walls_on_ = walls_on_ || e->name() == "walls";
+    body_max_ += e->max_body_acceleration();  // E33: b_max = |g| + A0 (2πF)²
+  }
 
   // E4: artificial sound speed, unless set.
   if (model_.sound_speed_set > 0) {
@@ -70,6 +73,7 @@ Simulation::Simulation(scene::Scene& scene)
     const double V0 = model_.v_ref, L0 = model_.length_ref, d = model_.delta;
     double cs2 = V0 * V0 / d;
     if (L0 > 0) cs2 = std::max(cs2, model_.mu / model_.eos.rho0 * V0 / (L0 * d));
+    cs2 = std::max(cs2, body_max_ * L0 / d);
     for (const auto& e : effects_) cs2 = std::max(cs2, e->sound_speed_sq(model_));
     if (!(cs2 > 0))
       scene.table("fluid").fail("sound_speed", "E4 gives c_s = 0: set sound_speed or v_ref/length_ref");
@@ -105,6 +109,10 @@ Simulation::Simulation(scene::Scene& scene)
 
   search_ = std::make_unique<neighbours::NeighbourSearch>(
       neighbours::Params{model_.support, model_.skin, 1, true}, box_);
+  {
+    auto ctx = context();
+    for (auto& e : effects_) e->initialise(ctx);
+  }
   for (Index i = 0; i < store_.n_local(); ++i)
     if (kind[i] == kFluid) budget_.initial += store_.m()[i];
 }
@@ -136,6 +144,7 @@ double Simulation::stable_dt() const {
   const double vm = std::max(model_.v_ref, std::sqrt(vmax2));
   double dt = model_.cfl_acoustic * model_.h / (model_.eos.cs + vm);
   if (model_.mu > 0) dt = std::min(dt, model_.cfl_viscous * model_.eos.rho0 * model_.h * model_.h / model_.mu);
+  if (body_max_ > 0) dt = std::min(dt, model_.cfl_body * std::sqrt(model_.h / body_max_));
   for (const auto& e : effects_) dt = std::min(dt, e->dt_bound(model_));
   return dt;
 }
@@ -160,7 +169,16 @@ void Simulation::rebuild_lists() {
       }
     }
   }
+  {
+    auto ctx = context();
+    for (auto& e : effects_) e->select_removals(ctx, keep, budget_);
+  }
+  any = any || std::find(keep.begin(), keep.end(), 0) != keep.end();
   if (any) store_.compact(keep);
+  {
+    auto ctx = context();
+    for (auto& e : effects_) e->insert_particles(ctx, budget_);
+  }
   search_->rebuild(store_);
 }
 

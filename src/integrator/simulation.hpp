@@ -93,6 +93,7 @@ class Simulation {
   long long step_ = 0;
   bool forces_ready_ = false;
   bool walls_on_ = false;
+  double body_max_ = 0;  // Σ of the effects' largest body accelerations [m s^-2]
 };
 
 }  // namespace jetsph::integrator

@@ -40,17 +40,27 @@ class Effect {
   virtual ~Effect() = default;
   virtual std::string_view name() const = 0;
 
-  /// Largest body acceleration this effect can apply [m s^-2] (E4 gravity term, E33 b_max).
+  /// Largest body acceleration this effect can apply [m s^-2]; the driver sums them into b_max
+  /// for the body terms of E4 (|b|max L0/δ) and E33 (0.25 (h/b_max)^{1/2}).
   virtual double max_body_acceleration() const { return 0; }
-  /// Upper bound on Δt from this effect (E33 criteria other than the acoustic one).
+  /// Upper bound on Δt from this effect (E33 criteria other than the acoustic and body ones).
   virtual double dt_bound(const Model&) const { return std::numeric_limits<double>::infinity(); }
   /// Candidate for c_s² of E4 from this effect (0 if none).
   virtual double sound_speed_sq(const Model&) const { return 0; }
 
+  /// Once, after the initial particles exist (prescribed velocities, streamlines).
+  virtual void initialise(StepContext&) {}
   /// Adds the body acceleration to b of the particles it acts on (§1 E2, E5).
   virtual void add_body_acceleration(StepContext&) {}
-  /// Step 1 of §8, after the drift: prescribed motion, kind changes, particles to add or remove.
+  /// Step 1 of §8, after the drift: prescribed motion and kind changes (buffer -> fluid).
   virtual void after_drift(StepContext&, MassBudget&) {}
+  /// At a neighbour-list rebuild, before sorting: clear keep[i] of local particles to delete
+  /// (outlet, strays) and count their mass in the budget.
+  virtual void select_removals(StepContext&, std::vector<char>& /*keep*/, MassBudget&) {}
+  /// At a rebuild, after removals: append particles (inflow re-seeding) and count their mass.
+  /// Particle creation waits for the rebuild because the lists must include new particles; the
+  /// effect places them where they would be had they been created on time.
+  virtual void insert_particles(StepContext&, MassBudget&) {}
   /// Passes A–C of §8 (free surface, normals, curvature), before the density.
   virtual void before_density(StepContext&) {}
   /// Pass D of §8: boundary particles' pressure, density and velocity.

@@ -3,7 +3,10 @@
 #include "physics/effect.hpp"
 #include "physics/free_surface/free_surface.hpp"
 #include "physics/gravity/gravity.hpp"
+#include "physics/inflow/inflow.hpp"
+#include "physics/outlet/outlet.hpp"
 #include "physics/surface_tension/surface_tension.hpp"
+#include "physics/vibration/vibration.hpp"
 #include "physics/walls/walls.hpp"
 #include "scene/scene.hpp"
 

@@ -19,15 +19,6 @@ double Gravity::max_body_acceleration() const {
   return std::sqrt(p_.g[0] * p_.g[0] + p_.g[1] * p_.g[1] + p_.g[2] * p_.g[2]);
 }
 
-double Gravity::dt_bound(const Model& m) const {
-  const double g = max_body_acceleration();
-  return g > 0 ? m.cfl_body * std::sqrt(m.h / g) : Effect::dt_bound(m);
-}
-
-double Gravity::sound_speed_sq(const Model& m) const {
-  return max_body_acceleration() * m.length_ref / m.delta;
-}
-
 void Gravity::add_body_acceleration(StepContext& ctx) {
   auto& s = ctx.store;
   const auto b = s.b();

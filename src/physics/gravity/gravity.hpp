@@ -17,8 +17,6 @@ class Gravity final : public Effect {
 
   std::string_view name() const override { return "gravity"; }
   double max_body_acceleration() const override;
-  double dt_bound(const Model& m) const override;           // E33: 0.25 (h/|g|)^{1/2}
-  double sound_speed_sq(const Model& m) const override;     // E4: |g| L0 / δ
   void add_body_acceleration(StepContext& ctx) override;
   const Params& params() const { return p_; }
 

@@ -1,0 +1,106 @@
+/// @file inflow.cpp
+#include "physics/inflow/inflow.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "scene/scene.hpp"
+
+namespace jetsph::physics {
+
+using scene::Range;
+constexpr auto kBuffer = static_cast<std::int32_t>(Kind::buffer);
+
+std::unique_ptr<Effect> Inflow::from_scene(scene::Scene& scene, const Model& model) {
+  auto t = scene.table("inflow", "buffer-zone inflow with a prescribed profile (§7.2, E31)");
+  if (!t.present() && !scene.documenting()) return nullptr;
+  Params p;
+  p.flow_rate = t.require_real("flow_rate", "m^3 s^-1", Range::positive(), "volume flux Q = π R_nozzle² v_ref");
+  p.radius = t.require_real("radius", "m", Range::positive(), "radius R of the inflow profile (E31: R_res)");
+  p.axis = t.get_vec3("axis", {0.0, 0.0, 0.0}, "m", "a point of the vertical axis");
+  p.interface_z = t.require_real("interface_z", "m", Range{}, "buffer/fluid interface plane; the buffer lies above");
+  p.thickness = t.get_real("thickness", 0.0, "m", Range::non_negative(), "buffer thickness (0: 3 dx = R_c)");
+  p.parabolic = t.get_choice("profile", "parabolic", {"parabolic", "uniform"}, "velocity profile over the streamlines") ==
+                "parabolic";
+  if (p.thickness == 0) p.thickness = 3 * model.dx;
+  if (!t.present()) return nullptr;
+  if (!scene.has_table("walls"))
+    t.fail("", "the inflow buffer takes p and ρ from the wall extrapolation: add a [walls] table");
+  return std::make_unique<Inflow>(p);
+}
+
+double Inflow::speed(double r) const {
+  if (!p_.parabolic) return v_b_;
+  return v_b_ * std::max(0.0, 1.0 - r * r / (p_.radius * p_.radius));  // E31
+}
+
+void Inflow::initialise(StepContext& ctx) {
+  auto& s = ctx.store;
+  const Index n = s.n_local();
+  const auto r = s.r(), v = s.v();
+  const std::int32_t* kind = s.kind();
+  const double dx = ctx.model.dx;
+  // Streamlines: the lattice columns of the buffer particles.
+  std::set<std::pair<long long, long long>> columns;
+  double weight = 0;  // Σ_s (1 − r_s²/R²)
+  for (Index i = 0; i < n; ++i) {
+    if (kind[i] != kBuffer) continue;
+    const auto key = std::make_pair(std::llround(r.x[i] / dx - 0.5), std::llround(r.y[i] / dx - 0.5));
+    if (!columns.insert(key).second) continue;
+    const double ddx = r.x[i] - p_.axis[0], ddy = r.y[i] - p_.axis[1];
+    const double rr = std::sqrt(ddx * ddx + ddy * ddy);
+    weight += p_.parabolic ? std::max(0.0, 1.0 - rr * rr / (p_.radius * p_.radius)) : 1.0;
+  }
+  n_streamlines_ = columns.size();
+  if (n_streamlines_ == 0 || weight <= 0)
+    throw InputError("[inflow]", 0, "inflow", "the geometry has no buffer particle inside the inflow radius");
+  v_b_ = p_.flow_rate / (dx * dx * weight);  // dx² Σ_s |v_s| = Q
+  for (Index i = 0; i < n; ++i) {
+    if (kind[i] != kBuffer) continue;
+    const double ddx = r.x[i] - p_.axis[0], ddy = r.y[i] - p_.axis[1];
+    v.x[i] = v.y[i] = Real(0);
+    v.z[i] = Real(-speed(std::sqrt(ddx * ddx + ddy * ddy)));
+  }
+}
+
+void Inflow::after_drift(StepContext& ctx, MassBudget& budget) {
+  auto& s = ctx.store;
+  const Index n = s.n_local();
+  const auto r = s.r(), v = s.v();
+  std::int32_t* kind = s.kind();
+  const Real* m = s.m();
+  const Real zi = Real(p_.interface_z);
+  for (Index i = 0; i < n; ++i) {
+    if (kind[i] != kBuffer || r.z[i] >= zi) continue;
+    kind[i] = static_cast<std::int32_t>(Kind::fluid);  // promotion: keeps r, v, m (§7.2)
+    budget.added += m[i];
+    budget.n_added += 1;
+    pending_.push_back({r.x[i], r.y[i], r.z[i] + p_.thickness, v.z[i], ctx.time});
+  }
+}
+
+void Inflow::insert_particles(StepContext& ctx, MassBudget&) {
+  if (pending_.empty()) return;
+  auto& s = ctx.store;
+  const Index first = s.append_local(static_cast<Index>(pending_.size()));
+  const auto r = s.r(), v = s.v(), rb = s.r_build();
+  for (std::size_t k = 0; k < pending_.size(); ++k) {
+    const Seed& sd = pending_[k];
+    const Index i = first + static_cast<Index>(k);
+    r.x[i] = rb.x[i] = Real(sd.x);
+    r.y[i] = rb.y[i] = Real(sd.y);
+    r.z[i] = rb.z[i] = Real(sd.z + sd.vz * (ctx.time - sd.t));  // where it would be had it been created on time
+    v.z[i] = Real(sd.vz);
+    s.m()[i] = Real(ctx.model.mass);
+    s.rho()[i] = Real(ctx.model.eos.rho0);
+    s.kind()[i] = kBuffer;
+  }
+  pending_.clear();
+}
+
+}  // namespace jetsph::physics

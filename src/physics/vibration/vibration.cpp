@@ -1,0 +1,49 @@
+/// @file vibration.cpp
+#include "physics/vibration/vibration.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "scene/scene.hpp"
+
+namespace jetsph::physics {
+
+using scene::Range;
+
+std::unique_ptr<Effect> Vibration::from_scene(scene::Scene& scene, const Model&) {
+  auto t = scene.table("vibration", "sinusoidal body force on the reservoir liquid (E5)");
+  if (!t.present() && !scene.documenting()) return nullptr;
+  Params p;
+  p.amplitude = t.get_real("amplitude", p.amplitude, "m", Range::non_negative(),
+                           "displacement amplitude A0 (not given by the paper: §7.4, D20)");
+  p.frequency = t.require_real("frequency", "Hz", Range::non_negative(), "vibration frequency F");
+  p.region_z_min = t.require_real("region_z_min", "m", Range{}, "reservoir: fluid particles with z >= this vibrate");
+  p.phase = t.get_real("phase", 0.0, "rad", Range::closed(-10.0, 10.0), "phase added to 2πF t");
+  if (!t.present()) return nullptr;
+  return std::make_unique<Vibration>(p);
+}
+
+double Vibration::acceleration(double t) const {
+  const double w = 2 * std::numbers::pi * p_.frequency;
+  return p_.amplitude * w * w * std::sin(w * t + p_.phase);
+}
+
+double Vibration::max_body_acceleration() const {
+  const double w = 2 * std::numbers::pi * p_.frequency;
+  return p_.amplitude * w * w;
+}
+
+void Vibration::add_body_acceleration(StepContext& ctx) {
+  auto& s = ctx.store;
+  const Index n = s.n_local();
+  const std::int32_t* kind = s.kind();
+  const Real* z = s.r().z;
+  Real* bz = s.b().z;
+  const Real az = Real(-acceleration(ctx.time));  // along e_f = −e_z
+  const Real z0 = Real(p_.region_z_min);
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i)
+    if (kind[i] == static_cast<std::int32_t>(Kind::fluid) && z[i] >= z0) bz[i] += az;
+}
+
+}  // namespace jetsph::physics
