@@ -7,7 +7,9 @@ set(JETSPH_TEST_ENV
     "JETSPH_BINARY=$<TARGET_FILE:jetsph>"
     "JETSPH_PYTHON=${JETSPH_PYTHON}"
     "JETSPH_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared"
-    "OMP_NUM_THREADS=2"
+    # ctest runs two tests at once on CI's 2 cores: one thread each, and no spinning, so that a
+    # loaded machine does not turn OpenMP barriers into busy waits. test_threads_agree runs 2.
+    "OMP_NUM_THREADS=1" "OMP_WAIT_POLICY=PASSIVE"
     "OMPI_ALLOW_RUN_AS_ROOT=1" "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
 foreach(label unit kernels physics regression)
