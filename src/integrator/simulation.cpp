@@ -131,8 +131,17 @@ physics::StepContext Simulation::context() {
   return physics::StepContext{store_, *search_, model_, timers_, time_, dt_};
 }
 
-double Simulation::stable_dt() const {
-  // E33 with v_m = max(v_ref, max |v|) (D22).
+double Simulation::DtBounds::min() const {
+  return std::min(std::min(acoustic, surface_tension), std::min(viscous, body));
+}
+const char* Simulation::DtBounds::limiting() const {
+  const double m = min();
+  return m == acoustic ? "acoustic" : m == surface_tension ? "surface tension" : m == viscous ? "viscous" : "body force";
+}
+
+Simulation::DtBounds Simulation::dt_bounds() const {
+  // E33 with v_m = max(v_ref, max |v|) and b_max = Σ effects' body accelerations (D22).
+  constexpr double inf = std::numeric_limits<double>::infinity();
   double vmax2 = 0;
   const auto v = const_cast<particles::ParticleStore&>(store_).v();
   const std::int32_t* kind = const_cast<particles::ParticleStore&>(store_).kind();
@@ -142,11 +151,12 @@ double Simulation::stable_dt() const {
     if (kind[i] == kFluid)
       vmax2 = std::max(vmax2, double(v.x[i]) * v.x[i] + double(v.y[i]) * v.y[i] + double(v.z[i]) * v.z[i]);
   const double vm = std::max(model_.v_ref, std::sqrt(vmax2));
-  double dt = model_.cfl_acoustic * model_.h / (model_.eos.cs + vm);
-  if (model_.mu > 0) dt = std::min(dt, model_.cfl_viscous * model_.eos.rho0 * model_.h * model_.h / model_.mu);
-  if (body_max_ > 0) dt = std::min(dt, model_.cfl_body * std::sqrt(model_.h / body_max_));
-  for (const auto& e : effects_) dt = std::min(dt, e->dt_bound(model_));
-  return dt;
+  const double h = model_.h;
+  DtBounds b{model_.cfl_acoustic * h / (model_.eos.cs + vm), inf,
+             model_.mu > 0 ? model_.cfl_viscous * model_.eos.rho0 * h * h / model_.mu : inf,
+             body_max_ > 0 ? model_.cfl_body * std::sqrt(h / body_max_) : inf};
+  for (const auto& e : effects_) b.surface_tension = std::min(b.surface_tension, e->dt_bound(model_));
+  return b;
 }
 
 void Simulation::rebuild_lists() {
@@ -183,6 +193,7 @@ void Simulation::rebuild_lists() {
 }
 
 void Simulation::compute_forces() {
+  if (search_->stats().builds == 0) rebuild_lists();
   auto ctx = context();
   auto& s = store_;
   const Index n = s.n_local();
@@ -400,12 +411,13 @@ std::string Simulation::describe() const {
       "resolution   dx = {:.4g} m, h = {:.4g} m, R_c = {:.4g} m, skin = {:.4g} m, kernel {}\n"
       "lattice sum  S~ = {:.6f}, particle mass m = {:.6g} kg\n"
       "fluid        rho0 = {:g} kg/m^3, mu = {:g} Pa s, c_s = {:.4g} m/s, gamma = {:g}\n"
-      "time step    {:.4g} s (E33{}), end time {:.4g} s\n"
+      "time step    {:.4g} s ({}), end time {:.4g} s\n"
       "effects      {}\n"
       "particles    {} fluid, {} wall, {} buffer ({} total)\n",
       model_.dx, model_.h, model_.support, model_.skin, kernels::kernel_name(model_.kernel), model_.lattice_sum,
       model_.mass, model_.eos.rho0, model_.mu, model_.eos.cs, model_.eos.gamma,
-      model_.dt_fixed > 0 ? model_.dt_fixed : stable_dt(), model_.dt_fixed > 0 ? ", fixed" : "", run_.end_time,
+      model_.dt_fixed > 0 ? model_.dt_fixed : stable_dt(),
+      model_.dt_fixed > 0 ? std::string("fixed") : fmt::format("E33, {} bound", dt_bounds().limiting()), run_.end_time,
       names.empty() ? "none" : names, nf, nw, nb, s.n_local());
 }
 

@@ -62,8 +62,15 @@ class Simulation {
   double time() const { return time_; }
   long long steps() const { return step_; }
   double dt() const { return dt_; }
-  /// E33 with the current velocities.
-  double stable_dt() const;
+  /// The four criteria of E33 [s] (infinity where the effect is off) and their minimum.
+  struct DtBounds {
+    double acoustic, surface_tension, viscous, body;
+    double min() const;
+    const char* limiting() const;  // name of the smallest
+  };
+  DtBounds dt_bounds() const;
+  /// E33 with the current velocities: dt_bounds().min().
+  double stable_dt() const { return dt_bounds().min(); }
   Diagnostics diagnostics();
 
   particles::ParticleStore& store() { return store_; }

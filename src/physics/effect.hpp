@@ -43,7 +43,7 @@ class Effect {
   /// Largest body acceleration this effect can apply [m s^-2]; the driver sums them into b_max
   /// for the body terms of E4 (|b|max L0/δ) and E33 (0.25 (h/b_max)^{1/2}).
   virtual double max_body_acceleration() const { return 0; }
-  /// Upper bound on Δt from this effect (E33 criteria other than the acoustic and body ones).
+  /// Upper bound on Δt from this effect: the capillary criterion of E33 (surface tension).
   virtual double dt_bound(const Model&) const { return std::numeric_limits<double>::infinity(); }
   /// Candidate for c_s² of E4 from this effect (0 if none).
   virtual double sound_speed_sq(const Model&) const { return 0; }

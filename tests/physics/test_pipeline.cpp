@@ -1,0 +1,119 @@
+/// @file test_pipeline.cpp
+/// The step is assembled from the effects a scene enables (STYLE.md "Adding an effect"): a scene
+/// without a table runs none of that effect's stages and allocates none of its fields. Also the
+/// four E33 criteria against physics.md §9.4 and the sound speed of E4.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+
+#include "integrator/simulation.hpp"
+#include "scene/scene.hpp"
+
+using namespace jetsph;
+using particles::Field;
+
+namespace {
+
+// A small block of water in a periodic box: no walls, no gravity, nothing else.
+const std::string base = R"(
+[run]
+end_time = 1.0e-6
+[domain]
+spacing = 1.0e-5
+lo = [0.0, 0.0, 0.0]
+hi = [1.0e-4, 1.0e-4, 1.0e-4]
+periodic = [true, true, true]
+[fluid]
+sound_speed = 110.0
+v_ref = 5.5
+[[geometry.block]]
+kind = "fluid"
+shape = "box"
+lo = [0.0, 0.0, 0.0]
+hi = [1.0e-4, 1.0e-4, 1.0e-4]
+)";
+
+struct Built {
+  scene::Scene scene;
+  std::unique_ptr<integrator::Simulation> sim;
+};
+Built build(const std::string& extra) {
+  Built b{scene::Scene::from_string(base + extra, "pipeline.toml"), nullptr};
+  b.sim = std::make_unique<integrator::Simulation>(b.scene);
+  b.scene.finish();
+  return b;
+}
+bool ran(integrator::Simulation& sim, const std::string& stage) {
+  for (const auto& e : sim.timers().entries())
+    if (e.name == stage && e.calls > 0) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(Pipeline, BareSceneRunsOnlyTheCoreStages) {
+  auto b = build("");
+  auto& sim = *b.sim;
+  EXPECT_TRUE(sim.effects().empty());
+  for (Field f : {Field::colour, Field::Linv, Field::n_hat, Field::kappa, Field::kappa_f, Field::a_s, Field::v_wall})
+    EXPECT_FALSE(sim.store().has(f)) << particles::info(f).name;
+  sim.step();
+  EXPECT_TRUE(ran(sim, "density_sum"));
+  EXPECT_TRUE(ran(sim, "momentum"));
+  for (const char* s : {"colour_matrix", "colour_gradient", "curvature", "surface_force", "wall_extrapolation"})
+    EXPECT_FALSE(ran(sim, s)) << s;
+  // A periodic bulk lattice at rest stays exactly at ρ0 with no force (§2.1: m = ρ0 dx³/S~).
+  const auto d = sim.diagnostics();
+  EXPECT_NEAR(d.rho_min, 1000.0, 1e-9);
+  EXPECT_NEAR(d.rho_max, 1000.0, 1e-9);
+  EXPECT_LT(d.max_speed, 1e-9);
+}
+
+TEST(Pipeline, SurfaceTensionSwitchesTheFreeSurfacePassesOn) {
+  auto b = build("[surface_tension]\nsigma = 0.072\n");
+  auto& sim = *b.sim;
+  EXPECT_TRUE(sim.store().has(Field::colour));
+  EXPECT_TRUE(sim.store().has(Field::a_s));
+  EXPECT_FALSE(sim.store().has(Field::v_wall));
+  sim.step();
+  for (const char* s : {"colour_matrix", "colour_gradient", "curvature", "curvature_extension", "surface_force"})
+    EXPECT_TRUE(ran(sim, s)) << s;
+  EXPECT_FALSE(ran(sim, "wall_extrapolation"));
+}
+
+TEST(Pipeline, FreeSurfaceWithoutCurvatureSkipsPassC) {
+  auto b = build("[free_surface]\ncorrection_curvature = false\n");
+  auto& sim = *b.sim;
+  EXPECT_FALSE(sim.store().has(Field::a_s));
+  sim.step();
+  EXPECT_TRUE(ran(sim, "colour_matrix"));
+  EXPECT_TRUE(ran(sim, "density_correction"));
+  EXPECT_FALSE(ran(sim, "curvature"));
+  EXPECT_FALSE(ran(sim, "surface_force"));
+}
+
+// physics.md §9.4: dx = 10 µm, c_s = 110 m/s, v_m = v_ref = 5.5 m/s, σ = 0.072, μ = 1e-3, |g| = 9.81.
+TEST(Pipeline, TimeStepCriteriaMatchPhysicsTable) {
+  auto b = build("[surface_tension]\nsigma = 0.072\n[gravity]\ng = [0.0, 0.0, -9.81]\n");
+  const auto dt = b.sim->dt_bounds();
+  EXPECT_NEAR(dt.acoustic, 2.165e-8, 0.001e-8);
+  EXPECT_NEAR(dt.surface_tension, 3.717e-7, 0.001e-7);
+  EXPECT_NEAR(dt.viscous, 1.250e-5, 0.001e-5);
+  EXPECT_NEAR(dt.body, 2.524e-4, 0.001e-4);
+  EXPECT_STREQ(dt.limiting(), "acoustic");
+  EXPECT_DOUBLE_EQ(b.sim->stable_dt(), dt.acoustic);
+}
+
+// E4 without a set sound speed: c_s = max(V0²/δ, ν V0/(L0 δ), |b| L0/δ, σ κ_max/(ρ0 δ))^{1/2};
+// reference case V0 = 11 m/s, L0 = D = 150 µm: velocity term 110 m/s dominates (physics.md §1).
+TEST(Pipeline, SoundSpeedFromE4) {
+  auto s = scene::Scene::from_string(base + "[surface_tension]\nsigma = 0.072\n", "e4.toml",
+                                     {"fluid.sound_speed=0.0", "fluid.v_ref=11.0", "fluid.length_ref=1.5e-4"});
+  integrator::Simulation sim(s);
+  EXPECT_NEAR(sim.model().eos.cs, 110.0, 1e-9);
+  auto s2 = scene::Scene::from_string(base + "[surface_tension]\nsigma = 0.072\n", "e4.toml",
+                                      {"fluid.sound_speed=0.0", "fluid.v_ref=0.1", "fluid.length_ref=1.5e-4"});
+  integrator::Simulation sim2(s2);
+  EXPECT_NEAR(sim2.model().eos.cs, 26.83, 0.01);  // σ/(ρ0 h δ) with κ_max = 1/h
+}

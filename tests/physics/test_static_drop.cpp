@@ -1,0 +1,90 @@
+/// @file test_static_drop.cpp
+/// Static drop without gravity (physics.md §9.5; CSF of §4 E17–E25 with the density correction of
+/// §3 E11–E16): after the lattice-start transient the mean pressure inside the drop is the Laplace
+/// pressure 2σ/R (within 15 %), and the remaining (spurious) velocities are below 5 % of the
+/// capillary velocity √(σ/(ρR)). Runs cases/validation/static_drop/static_drop.toml; the numbers
+/// and their definitions are in that folder's README.md.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "physics_fixture.hpp"
+
+namespace jetsph {
+namespace {
+
+struct DropSample {
+  double p_interior = 0;  // mean p of fluid particles closer than R − 3h to the centroid [Pa]
+  double max_speed = 0;   // max |v| over all fluid particles [m s^-1]
+};
+
+/// Centroid, interior mean pressure and the largest speed of the drop (all particles are fluid).
+DropSample sample(integrator::Simulation& sim, double R) {
+  auto& s = sim.store();
+  const Index n = s.n_local();
+  const auto r = s.r(), v = s.v();
+  double c[3] = {0, 0, 0};
+  for (Index i = 0; i < n; ++i) c[0] += r.x[i], c[1] += r.y[i], c[2] += r.z[i];
+  for (double& ck : c) ck /= double(n);
+  const double r_in = R - 3 * sim.model().h;  // interior: the kernel support does not reach the surface
+  DropSample out;
+  double p_sum = 0;
+  long n_in = 0;
+  for (Index i = 0; i < n; ++i) {
+    const double dx = r.x[i] - c[0], dy = r.y[i] - c[1], dz = r.z[i] - c[2];
+    if (dx * dx + dy * dy + dz * dz < r_in * r_in) p_sum += s.p()[i], ++n_in;
+    out.max_speed = std::max(out.max_speed, std::sqrt(double(v.x[i]) * v.x[i] + double(v.y[i]) * v.y[i] +
+                                                      double(v.z[i]) * v.z[i]));
+  }
+  out.p_interior = n_in > 0 ? p_sum / double(n_in) : 0.0;
+  return out;
+}
+
+TEST(StaticDrop, LaplacePressureAndSpuriousVelocities) {
+  auto sim = test::load_case("static_drop");
+  const double sigma = 0.072, rho0 = sim->model().eos.rho0;  // [N m^-1], [kg m^-3] as in the scene
+  const double dx = sim->model().dx;
+  // Volume radius of the lattice drop (geometric volume dx³ per particle, §11): 80.4 µm.
+  const double n = double(sim->store().n_local());
+  const double R = std::cbrt(3 * n / (4 * std::numbers::pi)) * dx;
+  const double p_laplace = 2 * sigma / R;                // [Pa]
+  const double v_cap = std::sqrt(sigma / (rho0 * R));    // [m s^-1]
+
+  const double end = sim->run_params().end_time;
+  const double t_settle = 2.0 * end / 3.0;   // measure over the last third (README.md)
+  const double t_start = end / 6.0;          // start-up window for the kinetic-energy check
+  const int every = 10;                      // sample every 10 steps (≈ 1.8 µs)
+  double p_sum = 0, v_max = 0, ke_start = 0, ke_late = 0;
+  long n_late = 0;
+  while (sim->time() < end) {
+    sim->step();
+    if (sim->steps() % every != 0) continue;
+    const double ke = sim->diagnostics().kinetic_energy;
+    if (sim->time() <= t_start) ke_start = std::max(ke_start, ke);
+    if (sim->time() < t_settle) continue;
+    const DropSample d = sample(*sim, R);
+    p_sum += d.p_interior;
+    v_max = std::max(v_max, d.max_speed);
+    ke_late += ke;
+    ++n_late;
+  }
+  ASSERT_GT(n_late, 20);
+  ke_late /= double(n_late);
+  const double p_mean = p_sum / double(n_late);
+  RecordProperty("p_interior_Pa", std::to_string(p_mean));
+  RecordProperty("max_speed_m_per_s", std::to_string(v_max));
+  std::printf("static drop: R = %.4g m, p_interior = %.1f Pa (2σ/R = %.1f Pa, %+.1f %%), max |v| = %.4f m/s "
+              "(%.2f %% of √(σ/(ρR)) = %.4f m/s), KE late/start = %.3g, dt = %.4g s\n",
+              R, p_mean, p_laplace, 100 * (p_mean / p_laplace - 1), v_max, 100 * v_max / v_cap, v_cap,
+              ke_late / ke_start, sim->dt());
+
+  EXPECT_GT(ke_start, 0.0);
+  EXPECT_LT(ke_late, 0.05 * ke_start) << "the lattice-start transient has not decayed";
+  EXPECT_NEAR(p_mean / p_laplace, 1.0, 0.15) << "interior pressure " << p_mean << " Pa vs 2σ/R " << p_laplace;
+  EXPECT_LT(v_max, 0.05 * v_cap) << "spurious velocity " << v_max << " m/s vs √(σ/(ρR)) " << v_cap;
+}
+
+}  // namespace
+}  // namespace jetsph
