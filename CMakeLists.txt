@@ -46,6 +46,13 @@ if(NOT JETSPH_PYTHON)
   find_program(JETSPH_PYTHON NAMES python3 REQUIRED)
 endif()
 
+if(JETSPH_BUILD_TESTS)
+  jetsph_require(GTest "libgtest-dev libgmock-dev")
+endif()
+if(JETSPH_BUILD_BENCH)
+  jetsph_require(benchmark libbenchmark-dev)
+endif()
+
 find_package(Git QUIET)
 set(JETSPH_GIT_HASH "unknown")
 if(GIT_FOUND)

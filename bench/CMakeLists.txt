@@ -1,4 +1,3 @@
-find_package(benchmark REQUIRED)
 file(GLOB _bench CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 list(FILTER _bench EXCLUDE REGEX "bench_main.cpp$")
 if(_bench)

@@ -1,5 +1,4 @@
 # One GoogleTest binary per label folder; ctest labels follow the folder (STYLE.md "Tests").
-find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(JETSPH_TEST_ENV

@@ -14,6 +14,7 @@
 #include "integrator/simulation.hpp"
 #include "io/snapshot.hpp"
 #include "jetsph/build_info.hpp"
+#include "particles/field_table.hpp"
 #include "physics/effect.hpp"
 #include "scene/scene.hpp"
 
@@ -61,14 +62,22 @@ struct Prepared {
   std::unique_ptr<integrator::Simulation> sim;
 };
 
+/// The [output] table.
+void read_output(scene::Scene& scene, io::SnapshotOptions& options, bool& snapshots) {
+  auto out = scene.table("output", "snapshots");
+  snapshots = out.get_bool("snapshots", true, "write HDF5 snapshots and the XDMF series");
+  options.deflate = static_cast<int>(out.get_int("deflate", 0, scene::Range::closed(0, 9),
+                                                 "gzip level of the snapshot datasets (0: none)"));
+  options.chunk = static_cast<std::size_t>(out.get_int("chunk", 65536, scene::Range::closed(1, 1 << 24),
+                                                       "HDF5 chunk length [particles]"));
+  std::vector<std::string> names;
+  for (const auto& f : particles::field_table) names.emplace_back(f.name);
+  options.extra_fields = out.get_string_list("fields", names, "fields written in addition to the OUT-flagged ones");
+}
+
 Prepared prepare(const std::string& path, const std::vector<std::string>& overrides) {
   Prepared p{scene::Scene::from_file(path, overrides), {}, true, nullptr};
-  auto out = p.scene.table("output", "snapshots");
-  p.snapshots = out.get_bool("snapshots", true, "write HDF5 snapshots and the XDMF series");
-  p.output.deflate = static_cast<int>(out.get_int("deflate", 0, scene::Range::closed(0, 9),
-                                                  "gzip level of the snapshot datasets (0: none)"));
-  p.output.chunk = static_cast<std::size_t>(out.get_int("chunk", 65536, scene::Range::closed(1, 1 << 24),
-                                                        "HDF5 chunk length [particles]"));
+  read_output(p.scene, p.output, p.snapshots);
   p.sim = std::make_unique<integrator::Simulation>(p.scene);
   p.scene.finish();
   return p;
@@ -149,6 +158,9 @@ int main(int argc, char** argv) {
     if (app.got_subcommand(keys)) {
       auto s = scene::Scene::schema_only();
       integrator::Simulation::schema(s);
+      io::SnapshotOptions options;
+      bool snapshots = true;
+      read_output(s, options, snapshots);
       fmt::print("{}", scene::schema_markdown(s.schema()));
       return 0;
     }

@@ -30,7 +30,7 @@ RunParams read_run(scene::Scene& scene) {
   auto t = scene.table("run", "length of the run and its reporting");
   r.end_time = t.require_real("end_time", "s", Range::positive(), "physical time to simulate");
   r.output_interval = t.get_real("output_interval", r.end_time / 10, "s", Range::non_negative(),
-                                 "physical time between snapshots (0: first and last only)");
+                                 "physical time between snapshots (default end_time/10; 0: first and last only)");
   r.max_steps = t.get_int("max_steps", 0, Range::non_negative(), "stop after this many steps (0: no limit)");
   r.progress_interval = t.get_real("progress_interval", 5.0, "s (wall)", Range::positive(),
                                    "wall time between progress lines when the output is not a terminal");

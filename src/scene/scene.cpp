@@ -817,6 +817,26 @@ std::array<bool, 3> Table::get_bool3(std::string_view key, std::array<bool, 3> d
   return out;
 }
 
+std::vector<std::string> Table::get_string_list(std::string_view key, const std::vector<std::string>& choices,
+                                                std::string_view doc) {
+  Impl r = impl();
+  std::string allowed;
+  for (const auto& c : choices) allowed += (allowed.empty() ? "" : ", ") + c;
+  r.record(key, "string list", "", "[]", allowed, doc);
+  const Value* v = r.find(key);
+  if (!v) return {};
+  if (!v->is_array()) r.error(v, key, "expected a list of strings, got " + describe(*v));
+  std::vector<std::string> out;
+  for (const auto& e : v->as_array()) {
+    if (!e.is_string()) r.error(&e, key, "expected a string in the list, got " + describe(e));
+    const std::string s = e.as_string();
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), s) == choices.end())
+      r.error(&e, key, "'" + s + "' is not one of " + allowed);
+    out.push_back(s);
+  }
+  return out;
+}
+
 std::vector<Table> Table::array(std::string_view key, std::string_view doc) {
   Impl r = impl();
   r.record(key, "table array", "", "", "", doc);

@@ -60,6 +60,9 @@ class Table {
   std::array<double, 3> get_vec3(std::string_view key, std::array<double, 3> def,
                                  std::string_view unit, std::string_view doc);
   std::array<double, 3> require_vec3(std::string_view key, std::string_view unit, std::string_view doc);
+  /// A list of strings, each one of `choices` (if non-empty); absent = empty list.
+  std::vector<std::string> get_string_list(std::string_view key, const std::vector<std::string>& choices,
+                                           std::string_view doc);
   std::array<bool, 3> get_bool3(std::string_view key, std::array<bool, 3> def, std::string_view doc);
   bool has(std::string_view key) const;
 
