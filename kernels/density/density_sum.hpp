@@ -1,8 +1,9 @@
 /// @file density_sum.hpp
 /// Kernel sum of the summation density (physics.md §3, E10): wsum_i = Σ_j W_ij, self included,
 /// over every neighbour kind (fluid, wall, buffer). The density itself, ρ_i = C_i m_i wsum_i, is
-/// formed per particle by the density stage once C_i is known.
+/// formed per particle by the density stage once C_i is known. Non-fluid rows get wsum = 0.
 #pragma once
+#include <cstdint>
 #include <string_view>
 
 #include "core/pair_list.hpp"
@@ -22,6 +23,7 @@ struct DensitySumStage {
   };
   struct In {
     const Real *x, *y, *z;
+    const std::int32_t* kind;  // only fluid rows are summed (walls and buffer take ρ from E29)
   };
   struct Out {
     Real* wsum;  // [m^-3]

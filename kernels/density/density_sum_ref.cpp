@@ -14,6 +14,10 @@ void density_sum_ref(const DensitySumStage::In& in, const DensitySumStage::Out& 
     const double self = W.W(0.0);
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < list.n_rows; ++i) {
+      if (in.kind[i] != static_cast<std::int32_t>(Kind::fluid)) {
+        out.wsum[i] = Real(0);
+        continue;
+      }
       double sum = self;  // E10: self included
       for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const Index j = list.neighbours[k];

@@ -19,6 +19,7 @@ ExitFlux::ExitFlux(double z_plane, double dx, const Params& params)
 void ExitFlux::clear_profile() {
   sum_vz_.assign(p_.n_bins, 0.0);
   sum_r_.assign(p_.n_bins, 0.0);
+  sum_r2_.assign(p_.n_bins, 0.0);
   count_.assign(p_.n_bins, 0);
   profile_samples_ = 0;
 }
@@ -49,6 +50,7 @@ void ExitFlux::sample(particles::ParticleStore& store, double time) {
       if (k < p_.n_bins) {
         sum_vz_[k] += v.z[i];
         sum_r_[k] += rr;
+        sum_r2_[k] += rr2;
         ++count_[k];
       }
     }
@@ -78,5 +80,6 @@ double ExitFlux::mean_flux(double t_a, double t_b) const {
 
 double ExitFlux::bin_mean_vz(int k) const { return count_[k] ? sum_vz_[k] / double(count_[k]) : 0.0; }
 double ExitFlux::bin_mean_r(int k) const { return count_[k] ? sum_r_[k] / double(count_[k]) : 0.0; }
+double ExitFlux::bin_mean_r2(int k) const { return count_[k] ? sum_r2_[k] / double(count_[k]) : 0.0; }
 
 }  // namespace jetsph::analysis

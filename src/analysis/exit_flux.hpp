@@ -10,7 +10,7 @@
 /// leave the domain (outlet) between two calls: sample at least every (outlet distance)/|v|.
 ///
 /// Profile: fluid particles in the slab |z − z_plane| < half_width and within r_max of the axis
-/// are binned in r (bins of equal width r_max / n_bins); each bin accumulates Σ v_z, Σ r and the
+/// are binned in r (bins of equal width r_max / n_bins); each bin accumulates Σ v_z, Σ r, Σ r² and the
 /// count over all samples since the last clear_profile(), giving time-averaged means.
 ///
 /// Knows nothing of the scene: it reads only r, v, kind and id of the store.
@@ -56,6 +56,8 @@ class ExitFlux {
   /// Time-averaged v_z of bin k [m s^-1] (0 if empty) and the mean r of its particles [m].
   double bin_mean_vz(int k) const;
   double bin_mean_r(int k) const;
+  /// Mean r² of the bin's particles [m²]: a profile linear in r² (a parabola) averages exactly with it.
+  double bin_mean_r2(int k) const;
   long long profile_samples() const { return profile_samples_; }
 
  private:
@@ -63,7 +65,7 @@ class ExitFlux {
   Params p_;
   std::unordered_map<std::int64_t, bool> above_;  // id → above the plane at the previous sample
   std::vector<double> times_, volume_;
-  std::vector<double> sum_vz_, sum_r_;
+  std::vector<double> sum_vz_, sum_r_, sum_r2_;
   std::vector<long long> count_;
   long long profile_samples_ = 0;
 };

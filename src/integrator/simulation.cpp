@@ -212,7 +212,7 @@ void Simulation::compute_forces() {
   // Pass A: Σ_j W_ij (E10).
   {
     ScopedTimer t(timers_, timers_.id(kernels::DensitySumStage::name));
-    kernels::density_sum_ref({r.x, r.y, r.z}, {s.wsum()}, search_->list(), {model_.kernel, model_.h});
+    kernels::density_sum_ref({r.x, r.y, r.z, kind}, {s.wsum()}, search_->list(), {model_.kernel, model_.h});
   }
   // C_i = 1 (E11) unless the free-surface correction, run in before_density, sets it.
   std::fill_n(s.corr(), n, Real(1));
