@@ -1,0 +1,44 @@
+/// @file statistics.hpp
+/// Small statistics of the post-processing (physics.md §11): mean, sample standard deviation
+/// (n − 1), the 95 % Student-t confidence half-width t_{0.975,n−1} s/√n, the relative error
+/// |a − ref|/|ref|, and the dominant period of a uniformly sampled time series (L_b(t) oscillates
+/// with period 1/F, §11).
+///
+/// The t quantile is computed, not looked up: the Student-t CDF is written through the regularised
+/// incomplete beta function I_x(a, b) (continued fraction, modified Lentz), and the quantile is the
+/// bisection root of CDF(t) = p, so any degrees of freedom ν > 0 work.
+#pragma once
+#include <cstddef>
+#include <span>
+
+namespace jetsph::analysis::stats {
+
+/// Arithmetic mean; NaN for an empty sample.
+double mean(std::span<const double> x);
+/// Sample standard deviation with the n − 1 denominator; NaN for n < 2.
+double sample_stddev(std::span<const double> x);
+
+/// Regularised incomplete beta function I_x(a, b), a, b > 0, 0 ≤ x ≤ 1 (|error| ≲ 1e-14).
+double incomplete_beta(double x, double a, double b);
+/// CDF of Student's t distribution with ν > 0 degrees of freedom.
+double student_t_cdf(double t, double nu);
+/// Inverse of student_t_cdf: the t with CDF(t) = p, 0 < p < 1 (bisection to ~1e-12 relative).
+double student_t_quantile(double p, double nu);
+
+/// Two-sided confidence half-width t_{(1+level)/2, n−1} · s/√n (level 0.95: the §11 interval);
+/// NaN for n < 2.
+double confidence_half_width(std::span<const double> x, double level = 0.95);
+
+/// |a − ref| / |ref| (physics.md §11: |D_SPH − D_th| / D_th).
+double relative_error(double a, double ref);
+
+/// Dominant period of y_k = y(k dt), k = 0 … n−1 [units of dt]: the mean is removed, a Hann window
+/// applied, the DFT magnitude evaluated at the bins k = 1 … n/2, and the largest peak refined by a
+/// parabola through the logarithms of its magnitude and its two neighbours (for a Hann-windowed
+/// sinusoid the log-parabola is accurate to a few hundredths of a bin). Returns n·dt / k_peak.
+/// NaN for n < 8 or a constant series. Cost O(n²) (direct DFT); fine for the ~10⁴ samples of L_b.
+/// Resolution: one bin is a 1/(periods in the record) relative change of the period, so ask for
+/// 10+ periods to get ~1 %.
+double dominant_period(std::span<const double> y, double dt);
+
+}  // namespace jetsph::analysis::stats
