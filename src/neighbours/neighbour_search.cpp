@@ -340,12 +340,16 @@ void NeighbourSearch::wrap_positions(ParticleStore& store) const {
     Real* x = store.real(Field::r, a);
     Real* xb = store.real(Field::r_build, a);
     const double lo = box_.lo[a], hi = box_.hi[a], length = hi - lo;
+    // The smallest Real >= lo (lo itself in double; float(lo) may round below lo).
+    const Real lo_inside = Real(lo) >= lo ? Real(lo) : std::nextafter(Real(lo), Real(hi));
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
       const double xi = x[i];
       if (xi >= lo && xi < hi) continue;  // also skips NaN
-      double w = xi - length * std::floor((xi - lo) / length);
-      if (!(w >= lo && w < hi)) w = lo;  // x a rounding error below lo: w rounded up to hi
+      // Tested after rounding to Real: x a rounding error below lo gives w = hi (in float also a
+      // w just below hi rounds up to hi); such a w goes to lo.
+      double w = double(Real(xi - length * std::floor((xi - lo) / length)));
+      if (!(w >= lo && w < hi)) w = lo_inside;
       x[i] = Real(w);
       // The build position moves with the particle, so the displacement since the build is kept.
       xb[i] = Real(xb[i] + (w - xi));

@@ -15,6 +15,7 @@
 
 #include "kernels/surface/surface.hpp"
 #include "tests/kernels/pair_fixture.hpp"
+#include "tests/test_precision.hpp"
 
 namespace jetsph {
 namespace {
@@ -119,9 +120,11 @@ TEST(SurfacePlanar, ColumnMatchesLatticeDiagnostics) {
     ASSERT_GE(i, 0);
     EXPECT_NEAR(o.c[i], c_ref[depth], 1e-4) << "depth " << depth;       // E17
     EXPECT_NEAR(o.detL[i], detL_ref[depth], 1e-3) << "depth " << depth;  // E18
-    // The stored field is L⁻¹: det(L⁻¹) = 1/det L.
+    // The stored field is L⁻¹: det(L⁻¹) = 1/det L. In float the six entries and det L are each
+    // rounded once on storage (real_eps/2 relative; the off-diagonals vanish by symmetry on this
+    // column, so the determinant multiplies three of them): the product is off by <= 2 real_eps.
     EXPECT_NEAR(det_sym(o.lxx[i], o.lxy[i], o.lxz[i], o.lyy[i], o.lyz[i], o.lzz[i]) * o.detL[i],
-                1.0, 1e-12);
+                1.0, test::widen(1e-12, 4 * test::real_eps));
     EXPECT_NEAR(o.gz[i], gz_ref[depth], 1e-4) << "depth " << depth;  // E20
     EXPECT_NEAR(o.gx[i], 0.0, 1e-14);
     EXPECT_NEAR(o.gy[i], 0.0, 1e-14);
@@ -131,7 +134,8 @@ TEST(SurfacePlanar, ColumnMatchesLatticeDiagnostics) {
     if (depth < 4) {
       EXPECT_NEAR(o.nz[i], 1.0, 1e-12) << "depth " << depth;
     }
-    EXPECT_NEAR(o.delta[i], 5.0 * gnorm(o, i), 1e-14);  // E21, Λ = 5
+    // E21, Λ = 5. In float δ and the three components of g are each rounded on storage.
+    EXPECT_NEAR(o.delta[i], 5.0 * gnorm(o, i), test::widen(1e-14, 2 * test::real_eps * o.delta[i]));
     int_g += gnorm(o, i) * b.dx;
   }
   EXPECT_NEAR(int_g, 0.1942, 1e-4);  // ∫|g| dn (E21, D5)
@@ -298,9 +302,11 @@ TEST(SurfaceCurved, SphereNormalsAndForce) {
     min_nr = std::min(min_nr, o.nx[i] * rx + o.ny[i] * ry + o.nz[i] * rz);
     EXPECT_GT(o.nx[i] * rx + o.ny[i] * ry + o.nz[i] * rz, 0.9) << "particle " << i;
     EXPECT_LT(fx * rx + fy * ry + fz * rz, 0.0) << "particle " << i;  // into the liquid
-    // E25 magnitude: |F| = σ κ^F δ V with V = m/ρ.
-    EXPECT_NEAR(std::sqrt(fx * fx + fy * fy + fz * fz),
-                0.072 * o.kappaF[i] * o.delta[i] * m / o.rho[i], 1e-12 * Fabs + 1e-300);
+    // E25 magnitude: |F| = σ κ^F δ V with V = m/ρ. In float a, κ^F, δ, n̂, m and ρ are each
+    // rounded on storage (real_eps/2 relative each): |F| is known to a few real_eps of itself.
+    const double f_abs = std::sqrt(fx * fx + fy * fy + fz * fz);
+    EXPECT_NEAR(f_abs, 0.072 * o.kappaF[i] * o.delta[i] * m / o.rho[i],
+                test::widen(1e-12 * Fabs + 1e-300, 4 * test::real_eps * f_abs));
   }
   EXPECT_GT(n_surf, 100);
   EXPECT_GE(n_force, n_surf);

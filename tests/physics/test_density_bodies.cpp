@@ -21,12 +21,21 @@
 #include <vector>
 
 #include "physics_fixture.hpp"
+#include "tests/test_precision.hpp"
 
 namespace jetsph {
 namespace {
 
 constexpr double dx = 1.0e-5;  // m, [domain] spacing of the scene; h = dx
 constexpr double rho0 = 1000.0;
+
+/// Bound on max |ρ/ρ0 − 1| of the deep particles. Exact up to double roundoff in the double
+/// build. In float the positions are stored with an absolute error of real_eps/2 · |x|, and the
+/// scene's coordinates reach 64 dx: a pair distance r_ij ~ dx is off by up to ~64 real_eps
+/// relative, and W(r) changes by |r W'/W| ~ 1–3 times that; over the 92 neighbours the errors
+/// largely cancel (measured in float: 5.5e-7 plane, 9.2e-7 cylinder, 1.2e-6 sphere; m and ρ add
+/// real_eps/2 each). The bound 64 real_eps = 7.6e-6 is the single-pair error, ~6x the measured.
+const double deep_tol = test::widen(1e-10, 64 * test::real_eps);
 
 /// The three bodies of the scene; depth = distance of a point to the solid's boundary [m].
 enum class Body { slab, cylinder, sphere };
@@ -106,7 +115,7 @@ TEST(NearSurfaceDensity, CorrectedMeanWithinTwoPercentAndBulkExact) {
     ASSERT_GT(st[b].near.n, 0);
     EXPECT_NEAR(st[b].near.mean(), 1.0, 0.02);  // issue acceptance
     ASSERT_GT(st[b].n_deep, 0);
-    EXPECT_LT(st[b].deep_err, 1e-10);  // lattice sum with m = ρ0 dx³/S̃ (§2.1)
+    EXPECT_LT(st[b].deep_err, deep_tol);  // lattice sum with m = ρ0 dx³/S̃ (§2.1)
   }
 }
 
@@ -120,7 +129,7 @@ TEST(NearSurfaceDensity, UncorrectedSurfaceLayerFarBelow) {
     ASSERT_GT(st[b].surface.n, 0);
     EXPECT_LT(st[b].surface.mean(), 0.80);
     EXPECT_LT(st[b].near.mean(), 0.98);  // outside the 2 % band of the corrected test
-    EXPECT_LT(st[b].deep_err, 1e-10);    // the bulk does not depend on the correction
+    EXPECT_LT(st[b].deep_err, deep_tol);  // the bulk does not depend on the correction
   }
 }
 

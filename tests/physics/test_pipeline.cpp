@@ -9,6 +9,7 @@
 
 #include "integrator/simulation.hpp"
 #include "scene/scene.hpp"
+#include "tests/test_precision.hpp"
 
 using namespace jetsph;
 using particles::Field;
@@ -64,10 +65,17 @@ TEST(Pipeline, BareSceneRunsOnlyTheCoreStages) {
   for (const char* s : {"colour_matrix", "colour_gradient", "curvature", "surface_force", "wall_extrapolation"})
     EXPECT_FALSE(ran(sim, s)) << s;
   // A periodic bulk lattice at rest stays exactly at ρ0 with no force (§2.1: m = ρ0 dx³/S~).
+  // Exact to double roundoff in double. In float the positions (locals up to 10 dx, their
+  // periodic images up to 13 dx) are stored with an absolute error of real_eps/2 · |x|, so each
+  // pair distance ~dx is off by up to ~16 real_eps relative, and so is ρ (measured: 6.7e-7 =
+  // 5.6 real_eps). That density noise drives at most the acoustic velocity c δρ/ρ0 (c = 110 m/s;
+  // measured 4.2e-6 m/s after the step).
+  const double rho_tol = test::widen(1e-9, 1000.0 * 16 * test::real_eps);
+  const double speed_tol = test::widen(1e-9, 110.0 * 16 * test::real_eps);
   const auto d = sim.diagnostics();
-  EXPECT_NEAR(d.rho_min, 1000.0, 1e-9);
-  EXPECT_NEAR(d.rho_max, 1000.0, 1e-9);
-  EXPECT_LT(d.max_speed, 1e-9);
+  EXPECT_NEAR(d.rho_min, 1000.0, rho_tol);
+  EXPECT_NEAR(d.rho_max, 1000.0, rho_tol);
+  EXPECT_LT(d.max_speed, speed_tol);
 }
 
 TEST(Pipeline, SurfaceTensionSwitchesTheFreeSurfacePassesOn) {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "neighbours/neighbour_search.hpp"
+#include "tests/test_precision.hpp"
 
 using namespace jetsph;
 using namespace jetsph::neighbours;
@@ -83,7 +84,9 @@ void expect_ghost_copies_source(ParticleStore& st, Index g, Index src) {
   }
 }
 
-/// O(N^2) neighbours of every point by id, minimum image on periodic axes.
+/// O(N^2) neighbours of every point by id, minimum image on periodic axes. The points are taken as
+/// the store holds them (rounded to Real): in float, a pair within rounding of r_list is classified
+/// by its stored positions, as the search sees them.
 std::vector<std::vector<Neighbour>> brute_force(const std::vector<Point>& points, const Box& box,
                                                 double r_list) {
   std::vector<std::vector<Neighbour>> rows(points.size());
@@ -93,7 +96,7 @@ std::vector<std::vector<Neighbour>> brute_force(const std::vector<Point>& points
       double d2 = 0;
       std::array<int, 3> image{0, 0, 0};
       for (int a = 0; a < 3; ++a) {
-        double d = points[i][a] - points[j][a];
+        double d = test::stored(points[i][a]) - test::stored(points[j][a]);
         if (box.periodic[a]) {
           const double length = box.hi[a] - box.lo[a];
           image[a] = static_cast<int>(std::lround(d / length));
@@ -266,7 +269,12 @@ TEST(NeighbourSearch, Clustered) {
 
 TEST(NeighbourSearch, PairsJustInsideAndOutsideTheListRadius) {
   const double r_l = 0.1;
-  for (const double rel : {-1e-9, 1e-9}) {
+  // The pairs sit at r_l (1 ± offset). Coordinates up to 7.5 r_l are stored with an error of
+  // real_eps/2 · 0.75, so in float a pair distance is only known to ~8 real_eps · r_l (1e-6
+  // relative): an offset of 1e-9 would be rounded away and the lattice would not have pairs
+  // "just inside" and "just outside". Float uses 100 real_eps (1.2e-5), well clear of rounding.
+  const double offset = test::widen(1e-9, 100 * test::real_eps);
+  for (const double rel : {-offset, offset}) {
     // Lattice spacing a, a sqrt 2 and 2a all hit r_l * (1 + rel) on three lattices.
     for (const double a : {r_l, r_l / std::sqrt(2.0), r_l / 2}) {
       const auto p = lattice(8, a * (1 + rel), 0, 0);
@@ -368,8 +376,10 @@ TEST(NeighbourSearch, WrapKeepsTheDisplacement) {
   st.r().x[i] += Real(0.3 * skin);
   st.r().z[i] -= Real(0.3 * skin);
   ns.wrap_positions(st);
-  EXPECT_NEAR(st.r().x[i], 0.999 + 0.3 * skin - 1, 1e-12);
-  EXPECT_NEAR(st.r().z[i], 0.001 - 0.3 * skin + 1, 1e-12);
+  // In float, 0.999, the step and the sum are each rounded at magnitude <= 1 (real_eps/2 each).
+  const double wrap_tol = test::widen(1e-12, 2 * test::real_eps);
+  EXPECT_NEAR(st.r().x[i], 0.999 + 0.3 * skin - 1, wrap_tol);
+  EXPECT_NEAR(st.r().z[i], 0.001 - 0.3 * skin + 1, wrap_tol);
   EXPECT_FALSE(ns.needs_rebuild(st));
   // Further on to a total displacement beyond skin / 2.
   st.r().x[i] += Real(0.2 * skin);
@@ -384,6 +394,24 @@ TEST(NeighbourSearch, WrapKeepsTheDisplacement) {
     ASSERT_GE(st.r().x[k], 0);
     ASSERT_LT(st.r().x[k], 1);
   }
+}
+
+// A particle a hair below lo (or at hi) wraps to just below hi (or to lo): the stored Real, not
+// only the double it is rounded from, must lie in [lo, hi). In float 1 - 1e-9 rounds to 1 = hi.
+TEST(NeighbourSearch, WrapOfARoundingErrorStaysInsideTheBox) {
+  const Box box = periodic_box(1, {true, true, true});
+  ParticleStore st;
+  fill(st, {{-1e-9, 1.0, -1e-30}, {0.5, 0.5, 0.5}});
+  NeighbourSearch ns(params_for(0.1, 0.02), box);
+  ns.wrap_positions(st);
+  for (int a = 0; a < 3; ++a) {
+    SCOPED_TRACE(testing::Message() << "axis " << a);
+    EXPECT_GE(st.real(Field::r, a)[0], 0);
+    EXPECT_LT(st.real(Field::r, a)[0], 1);
+  }
+  const std::vector<Point> wrapped{{st.r().x[0], st.r().y[0], st.r().z[0]}, {0.5, 0.5, 0.5}};
+  ns.rebuild(st);
+  expect_list_matches(st, ns, wrapped);
 }
 
 TEST(NeighbourSearch, GhostRefreshCopiesValues) {
