@@ -3,6 +3,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 namespace jetsph {
@@ -18,7 +20,7 @@ double Progress::elapsed() const {
 std::string Progress::line(double t, long long step, double dt, long long particles) const {
   const double frac = end_time_ > 0 ? t / end_time_ : 0;
   const double el = elapsed();
-  const double eta = frac > 0 ? el * (1 - frac) / frac : 0;
+  const double eta = frac > 0 ? std::max(0.0, el * (1 - frac) / frac) : 0;
   return fmt::format("t = {:.4e} s ({:5.1f}%)  step {:>8}  dt {:.3e} s  {:>8} particles  {:8.1f} steps/s  "
                      "elapsed {:6.0f} s  ETA {:6.0f} s",
                      t, 100 * frac, step, dt, particles, rate_, el, eta);
@@ -40,12 +42,12 @@ void Progress::update(double t, long long step, double dt, long long particles, 
   std::fflush(out_);
 }
 
-void Progress::finish(double t, long long step, long long particles) {
+void Progress::finish(double t, long long step, double dt, long long particles) {
   if (!out_) return;
   const double el = elapsed();
   rate_ = el > 0 ? static_cast<double>(step) / el : 0;
   if (tty_) fmt::print(out_, "\r\x1b[K");
-  fmt::print(out_, "{}\n", line(t, step, 0, particles));
+  fmt::print(out_, "{}\n", line(t, step, dt, particles));
 }
 
 }  // namespace jetsph

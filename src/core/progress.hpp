@@ -13,7 +13,7 @@ class Progress {
   /// `interval_s`: wall seconds between lines when not on a terminal.
   Progress(std::FILE* out, double end_time, double interval_s);
   void update(double t, long long step, double dt, long long particles, bool force = false);
-  void finish(double t, long long step, long long particles);
+  void finish(double t, long long step, double dt, long long particles);
   double elapsed() const;
 
  private:

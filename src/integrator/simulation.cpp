@@ -161,8 +161,8 @@ Simulation::DtBounds Simulation::dt_bounds() const {
 
 void Simulation::rebuild_lists() {
   ScopedTimer t(timers_, timers_.id("neighbours"));
-  // Remove particles that left the box on a non-periodic axis (§7.3 stray particles).
-  search_->wrap_positions(store_);
+  // Remove particles that left the box on a non-periodic axis (§7.3 stray particles); periodic
+  // axes are wrapped by the rebuild itself.
   const Index n = store_.n_local();
   const auto r = store_.r();
   std::vector<char> keep(n, 1);
@@ -319,7 +319,7 @@ void Simulation::step() {
     auto ctx = context();
     for (auto& e : effects_) e->after_drift(ctx, budget_);
   }
-  if (search_->needs_rebuild(s) || s.n_ghost() != static_cast<Index>(search_->ghost_source().size())) {
+  if (search_->needs_rebuild(s)) {  // displacement > skin/2, or the particle set changed
     rebuild_lists();
   } else {
     ScopedTimer t(timers_, timers_.id("ghosts"));
@@ -367,7 +367,7 @@ void Simulation::run(io::SnapshotWriter* writer, Progress* progress) {
     }
   }
   snapshot();
-  if (progress) progress->finish(time_, step_, store_.n_local());
+  if (progress) progress->finish(time_, step_, dt_, store_.n_local());
 }
 
 Diagnostics Simulation::diagnostics() {
