@@ -228,10 +228,11 @@ void Simulation::compute_forces() {
     Real* rho = s.rho();
     Real* p = s.p();
     const auto& eos = model_.eos;
+    const double norm = model_.density_norm;
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
       if (kind[i] != kFluid) continue;
-      rho[i] = Real(double(corr[i]) * m[i] * wsum[i]);
+      rho[i] = Real(double(corr[i]) * m[i] * wsum[i] / norm);
       p[i] = Real(eos.pressure(rho[i]));
     }
     search_->refresh_ghosts(s, Field::rho);

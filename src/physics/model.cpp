@@ -48,9 +48,18 @@ Model Model::from_scene(scene::Scene& scene) {
   m.dt_fixed = ts.get_real("fixed", 0.0, "s", Range::non_negative(),
                            "fixed step (0 = adaptive); must not exceed the E33 bound");
 
+  const bool geometric =
+      dom.get_choice("mass", "lattice", {"lattice", "geometric"},
+                     "particle mass: ρ0 dx³/S~ (§2.1) or ρ0 dx³ with the density sum divided by S~ "
+                     "(V = dx³ in the bulk; the lattice gradient factor λ rises from 0.9447 to 0.9895)") ==
+      "geometric";
   if (!(m.dx > 0)) return m;  // schema-only scene: nothing to compute
   m.lattice_sum = kernels::lattice_sum(m.kernel, m.dx, m.h);
-  m.mass = m.eos.rho0 * m.dx * m.dx * m.dx / m.lattice_sum;  // §2.1: bulk lattice exactly at ρ0
+  // §2.1: the bulk lattice sits exactly at ρ0. physics.md's choice puts the lattice sum into the
+  // mass; the geometric choice puts it into E10 instead, so V = m/ρ = dx³ and the SPH gradient
+  // Σ_j V_j ∇W_ij ⊗ r_ji is 0.9895 I instead of 0.9447 I (cases/validation/README.md, λ).
+  m.density_norm = geometric ? m.lattice_sum : 1.0;
+  m.mass = m.eos.rho0 * m.dx * m.dx * m.dx / (geometric ? 1.0 : m.lattice_sum);
   return m;
 }
 

@@ -22,7 +22,10 @@ struct Model {
   double support = 0;      // R_c = 3h [m]
   double skin = 0;         // Verlet skin [m]
   double lattice_sum = 1;  // S~ = dx^3 Σ_j W_ij on the lattice (§2.1)
-  double mass = 0;         // m = ρ0 dx³ / S~ [kg]
+  double mass = 0;         // m = ρ0 dx³ / S~ [kg] (mass = "lattice"), or ρ0 dx³ ("geometric")
+  /// Divisor of the kernel sum in E10, ρ_i = C_i m_i Σ_j W_ij / density_norm: 1 with the lattice
+  /// mass of §2.1, S~ with the geometric mass, so the bulk lattice sits at ρ0 either way.
+  double density_norm = 1;
   // [fluid]
   double mu = 0;           // dynamic viscosity [Pa s] (D3)
   double v_ref = 0;        // reference velocity V0 of E4 and v_m floor of E33 [m s^-1]
@@ -34,7 +37,11 @@ struct Model {
   double cfl_acoustic = 0.25, cfl_surface = 0.25, cfl_viscous = 0.125, cfl_body = 0.25;
   double dt_fixed = 0;     // 0 = adaptive
 
-  double nominal_volume() const { return mass / eos.rho0; }  // V⁰ = m/ρ0 [m³]
+  /// V⁰ = m/ρ0 of the geometric sums of §4 [m³]: dx³/S~ with either mass choice, so the colour
+  /// is 1 in the bulk lattice.
+  double nominal_volume() const { return mass / (eos.rho0 * density_norm); }
+  /// Density whose m/ρ gives V⁰ above: the `rho0` the free-surface passes divide by.
+  double geometric_rho0() const { return eos.rho0 * density_norm; }
 
   /// Reads [domain], [fluid], [time_step]; computes S~ and the mass.
   static Model from_scene(scene::Scene& scene);

@@ -28,8 +28,9 @@ constexpr int n_layers = 16;      // fluid layers, centres z = (3.5 + k) dx
 constexpr double wall_lo = 3 * dx, wall_hi = 13 * dx;  // inner wall faces in x and y [m]
 constexpr double floor_z = 3 * dx;                     // inner face of the floor [m]
 
-TEST(Hydrostatic, SettledPressureMatchesDepth) {
-  auto sim = test::load_case("hydrostatic");
+/// Settles the tank and checks p(z); `tol_continuum` is the bound against ρ0 g depth itself.
+void settle_and_check(const std::vector<std::string>& overrides, double tol_continuum) {
+  auto sim = test::load_case("hydrostatic", overrides);
   auto& s = sim->store();
   constexpr auto fluid = static_cast<std::int32_t>(Kind::fluid);
 
@@ -88,7 +89,7 @@ TEST(Hydrostatic, SettledPressureMatchesDepth) {
     // Issue acceptance 5 %, loosened to 9 %: on the lattice the SPH pressure gradient is λ = 0.9447
     // of the continuum one (m = ρ0 dx³/S̃, §2.1), so a settled column has p = ρ0 g depth/λ,
     // 5.9 % above ρ0 g depth, whatever the resolution at h = dx.
-    EXPECT_LE(std::abs(err), 0.09) << "layers " << bottom << "-" << top;
+    EXPECT_LE(std::abs(err), tol_continuum) << "layers " << bottom << "-" << top;
     EXPECT_LE(std::abs(err_discrete), 0.05) << "layers " << bottom << "-" << top;  // the issue's 5 %
   }
   std::printf("[hydrostatic] t = %.3f s, %lld steps: worst |rel. err| = %.4f (vs /lambda, lambda = %.4f: %.4f), "
@@ -98,6 +99,12 @@ TEST(Hydrostatic, SettledPressureMatchesDepth) {
   // g H / c_s = 0.039 m/s of the start.
   EXPECT_LT(after.max_speed, 2e-3);
 }
+
+// physics.md §2.1 mass (m = ρ0 dx³/S~): λ = 0.9447, the issue's 5 % holds only against ρ0 g depth/λ.
+TEST(Hydrostatic, SettledPressureMatchesDepth) { settle_and_check({}, 0.09); }
+
+// Geometric mass (m = ρ0 dx³, E10 divided by S~): λ = 0.9895, the issue's 5 % against ρ0 g depth.
+TEST(Hydrostatic, GeometricMassMeetsFivePercent) { settle_and_check({"domain.mass=\"geometric\""}, 0.05); }
 
 }  // namespace
 }  // namespace jetsph

@@ -125,3 +125,25 @@ TEST(Pipeline, SoundSpeedFromE4) {
   integrator::Simulation sim2(s2);
   EXPECT_NEAR(sim2.model().eos.cs, 26.83, 0.01);  // σ/(ρ0 h δ) with κ_max = 1/h
 }
+
+// The two mass choices of [domain] mass give the same densities (E10 with the lattice sum in the
+// mass or in the sum) and the same colour, but volumes m/ρ of dx³/S~ and dx³ respectively.
+TEST(Pipeline, MassChoicesAgreeOnDensityAndColour) {
+  const std::string slab = "[free_surface]\n";
+  auto s2 = scene::Scene::from_string(base + slab, "geo.toml", {"domain.mass=\"geometric\"",
+                                                                "domain.periodic=[true, true, false]"});
+  integrator::Simulation geo(s2);
+  auto s3 = scene::Scene::from_string(base + slab, "lat.toml", {"domain.periodic=[true, true, false]"});
+  integrator::Simulation lat(s3);
+  lat.compute_forces();
+  geo.compute_forces();
+  ASSERT_EQ(lat.store().n_local(), geo.store().n_local());
+  EXPECT_NEAR(geo.model().mass, lat.model().mass * lat.model().lattice_sum, 1e-12 * geo.model().mass);
+  double worst = 0, worst_c = 0;
+  for (Index i = 0; i < lat.store().n_local(); ++i) {
+    worst = std::max(worst, std::abs(double(geo.store().rho()[i]) / lat.store().rho()[i] - 1));
+    worst_c = std::max(worst_c, std::abs(double(geo.store().colour()[i]) - lat.store().colour()[i]));
+  }
+  EXPECT_LT(worst, 1e-6);   // float: rounding of m; double: ~1e-15
+  EXPECT_LT(worst_c, 1e-6);
+}

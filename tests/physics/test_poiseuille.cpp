@@ -42,8 +42,10 @@ double u_series(double z, double t) {
   return u;
 }
 
-TEST(Poiseuille, SteadyProfileWithinThreePercentL2) {
-  auto sim = test::load_case("poiseuille");
+/// Runs to the steady state and checks the profile; `tol_continuum` bounds the L2 error against
+/// the continuum parabola itself.
+void run_and_check(const std::vector<std::string>& overrides, double tol_continuum) {
+  auto sim = test::load_case("poiseuille", overrides);
   sim->run(nullptr, nullptr);
   const double t = sim->time();
   auto& s = sim->store();
@@ -80,10 +82,16 @@ TEST(Poiseuille, SteadyProfileWithinThreePercentL2) {
               t, sim->steps(), l2, l2_series, lambda, l2_discrete, cross, u_max);
   // Issue acceptance 3 %, loosened to 8 % against the continuum parabola: the lattice viscous
   // operator is λ = 0.9447 of ν∇² (m = ρ0 dx³/S̃, §2.1), which alone puts u 5.9 % high at h = dx.
-  EXPECT_LE(l2, 0.08);
+  EXPECT_LE(l2, tol_continuum);
   EXPECT_LE(l2_discrete, 0.03);       // the issue's 3 % once the lattice factor is accounted for
   EXPECT_LT(cross, 1e-2 * u_max);     // the flow stays parallel to the walls
 }
+
+// physics.md §2.1 mass: λ = 0.9447, the issue's 3 % holds only against the parabola/λ.
+TEST(Poiseuille, SteadyProfileWithinThreePercentL2) { run_and_check({}, 0.08); }
+
+// Geometric mass (m = ρ0 dx³, E10 divided by S~): λ = 0.9895, the issue's 3 % against the parabola.
+TEST(Poiseuille, GeometricMassMeetsThreePercent) { run_and_check({"domain.mass=\"geometric\""}, 0.03); }
 
 }  // namespace
 }  // namespace jetsph

@@ -15,21 +15,21 @@ std::unique_ptr<Effect> FreeSurface::from_scene(scene::Scene& scene, const Model
   const bool tension = scene.has_table("surface_tension");
   Params p;
   auto& c = p.colour;
-  c.kernel = model.kernel, c.h = model.h, c.rho0 = model.eos.rho0, c.dx = model.dx;
+  c.kernel = model.kernel, c.h = model.h, c.rho0 = model.geometric_rho0(), c.dx = model.dx;
   c.c_surf = t.get_real("c_surf", c.c_surf, "-", Range::open_closed(0.0, 1.0),
                         "colour below which a fluid particle is a surface particle (E19)");
   c.det_min = t.get_real("det_min", c.det_min, "-", Range::non_negative(),
                          "det L below this uses L^-1 = I (E18)");
   c.cover_vector = t.get_bool("cover_vector", c.cover_vector, "surface flag by the cover vector (E19 alternative)");
   auto& g = p.gradient;
-  g.kernel = model.kernel, g.h = model.h, g.rho0 = model.eos.rho0, g.dx = model.dx;
+  g.kernel = model.kernel, g.h = model.h, g.rho0 = model.geometric_rho0(), g.dx = model.dx;
   g.Lambda = t.get_real("Lambda", g.Lambda, "-", Range::positive(), "delta-function scale Λ (E21, D5)");
   g.literal_normal = t.get_bool("literal_normal", g.literal_normal,
                                 "paper-literal normal Σ V (1/c_i + 1/c_j) ∇~W (D5; fails the lattice checks)");
   g.delta_off_dx = t.get_real("surface_offset", g.delta_off_dx, "dx", Range::closed(0.0, 2.0),
                               "offset added to the nearest-surface distance (E16, D9)");
   auto& k = p.curvature;
-  k.kernel = model.kernel, k.h = model.h, k.rho0 = model.eos.rho0;
+  k.kernel = model.kernel, k.h = model.h, k.rho0 = model.geometric_rho0();
   k.c_band = t.get_real("c_band", k.c_band, "-", Range::open_closed(0.0, 1.0),
                         "colour below which a particle is in the curvature band (E23)");
   k.band = t.get_bool("band", k.band, "curvature over the band only (E23); false: all neighbours (D6)");
