@@ -13,8 +13,18 @@
 #include <set>
 #include <vector>
 
+#include "tests/test_precision.hpp"
+
 #include "analysis/droplets.hpp"
 #include "analysis/statistics.hpp"
+
+
+// Coordinates and velocities are stored as Real. In float a value x carries |x|·ε/2 of rounding, so
+// lengths, centroids and crossing times built from them get a few ε of the coordinates' magnitude
+// (coordinates here reach ~120 dx); double keeps its own tolerance (tests/test_precision.hpp).
+static double stored_tol(double double_tol, double magnitude) {
+  return jetsph::test::widen(double_tol, 16 * jetsph::test::real_eps * magnitude);
+}
 
 namespace jetsph::analysis {
 namespace {
@@ -203,7 +213,7 @@ TEST(DropletBreakupLength, CylinderAttachedToNozzlePlusDrops) {
     EXPECT_TRUE(noz.nozzle);
     EXPECT_FALSE(noz.flying);
     EXPECT_EQ(noz.n, n_cyl);
-    EXPECT_NEAR(d.breakup_length, 37 * dx, 1e-12) << "z0 = " << z0;
+    EXPECT_NEAR(d.breakup_length, 37 * dx, stored_tol(1e-12, 50 * dx)) << "z0 = " << z0;
     EXPECT_EQ(d.n_drops, 2);
     EXPECT_EQ(d.flying_fragments, 1);
   }
@@ -221,7 +231,7 @@ TEST(DropletBreakupLength, ZeroWithoutNozzleComponent) {
   p.z_exit = -30 * dx;
   const DropletCensus e = find_droplets(c.input(), p);
   EXPECT_EQ(e.nozzle, 0);
-  EXPECT_NEAR(e.breakup_length, -30 * dx - (-44 * dx) + 0.5 * dx, 1e-12);
+  EXPECT_NEAR(e.breakup_length, -30 * dx - (-44 * dx) + 0.5 * dx, stored_tol(1e-12, 50 * dx));
 }
 
 // ---- diameters -------------------------------------------------------------------------------------
@@ -240,8 +250,8 @@ TEST(DropletMeasures, VolumeDiameterOfLatticeSpheres) {
     EXPECT_DOUBLE_EQ(comp.d_v, std::cbrt(6.0 * n * dx * dx * dx / std::numbers::pi));
     EXPECT_LE(std::abs(comp.d_v - 2 * r), std::sqrt(3.0) * dx) << "R/dx = " << r / dx;
     EXPECT_LE(std::abs(comp.d_v - 2 * r), 0.02 * 2 * r) << "R/dx = " << r / dx;  // observed < 2 %
-    EXPECT_NEAR(comp.centroid.x, 0.3 * dx, 1e-12);  // symmetric lattice sphere
-    EXPECT_NEAR(comp.centroid.z, -50 * dx, 1e-12);
+    EXPECT_NEAR(comp.centroid.x, 0.3 * dx, stored_tol(1e-12, 60 * dx));  // symmetric lattice sphere
+    EXPECT_NEAR(comp.centroid.z, -50 * dx, stored_tol(1e-12, 60 * dx));
   }
 }
 
@@ -251,8 +261,8 @@ TEST(DropletMeasures, BoxDiameterOfALatticeBlock) {
   const DropletCensus d = find_droplets(c.input(), params());
   ASSERT_EQ(d.components.size(), 1u);
   const Component& comp = d.components[0];
-  EXPECT_NEAR(comp.d_box, std::cbrt(7.0 * 4 * 11) * dx, 1e-12 * dx);
-  EXPECT_NEAR(comp.hi.z - comp.lo.z, 10 * dx, 1e-15);
+  EXPECT_NEAR(comp.d_box, std::cbrt(7.0 * 4 * 11) * dx, stored_tol(1e-12 * dx, 20 * dx));
+  EXPECT_NEAR(comp.hi.z - comp.lo.z, 10 * dx, stored_tol(1e-15, 20 * dx));
   EXPECT_DOUBLE_EQ(comp.d_v, std::cbrt(6.0 * 7 * 4 * 11 / std::numbers::pi) * dx);
   EXPECT_FALSE(comp.velocity.has_value());
 }
@@ -266,8 +276,8 @@ TEST(DropletMeasures, CentroidVelocityIsTheMeanVelocity) {
   }
   const DropletCensus d = find_droplets(c.input(true), params());
   ASSERT_TRUE(d.components[0].velocity.has_value());
-  EXPECT_NEAR(d.components[0].velocity->z, -5.0 - 0.01 * 63 / 2, 1e-12);
-  EXPECT_NEAR(d.components[0].velocity->x, 0.5, 1e-12);
+  EXPECT_NEAR(d.components[0].velocity->z, -5.0 - 0.01 * 63 / 2, stored_tol(1e-12, 6.0));
+  EXPECT_NEAR(d.components[0].velocity->x, 0.5, stored_tol(1e-12, 1.0));
 }
 
 // ---- against brute force, thread and chunk independence ------------------------------------------
@@ -420,19 +430,19 @@ TEST(DropletTracker, MeasuresEachDropExactlyOnceAtTheStation) {
   // Centroids -100 dx − 2 dx k cross −110.25 dx between k = 5 (−110 dx) and k = 6 (−112 dx).
   for (const auto& m : tr.measurements()) {
     EXPECT_DOUBLE_EQ(m.t, 6 * dt);
-    EXPECT_NEAR(m.t_cross, 5 * dt + 0.125 * dt, 1e-15);
-    EXPECT_NEAR(m.v_z_centroid, -step / dt, 1e-9);
+    EXPECT_NEAR(m.t_cross, 5 * dt + 0.125 * dt, stored_tol(1e-15, 120 * dx / (step / dt)));
+    EXPECT_NEAR(m.v_z_centroid, -step / dt, stored_tol(1e-9, 120 * dx / dt));
     ASSERT_TRUE(m.velocity.has_value());
-    EXPECT_NEAR(m.velocity->z, -4.0, 1e-12);
+    EXPECT_NEAR(m.velocity->z, -4.0, stored_tol(1e-12, 4.0));
     EXPECT_LE(m.centroid.z, z_station);
     EXPECT_EQ(m.t_born, 0.0);
   }
   const auto& small = tr.measurements()[0].n == n ? tr.measurements()[0] : tr.measurements()[1];
   const auto& large = tr.measurements()[0].n == n ? tr.measurements()[1] : tr.measurements()[0];
   EXPECT_EQ(small.n, n);
-  EXPECT_NEAR(small.d_box, 17 * dx, 1e-12);
+  EXPECT_NEAR(small.d_box, 17 * dx, stored_tol(1e-12, 120 * dx));
   EXPECT_TRUE(small.satellite);
-  EXPECT_NEAR(large.d_box, 19 * dx, 1e-12);
+  EXPECT_NEAR(large.d_box, 19 * dx, stored_tol(1e-12, 120 * dx));
   EXPECT_FALSE(large.satellite);
   EXPECT_DOUBLE_EQ(small.d_v, volume_diameter(n, dx));
   EXPECT_NE(small.serial, large.serial);
