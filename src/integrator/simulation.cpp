@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "geometry/blocks.hpp"
+#include "geometry/nozzle.hpp"
 #include "io/snapshot.hpp"
 #include "kernels/density/density_sum.hpp"
 #include "kernels/momentum/momentum.hpp"
@@ -80,8 +81,12 @@ Simulation::Simulation(scene::Scene& scene)
     model_.eos.cs = std::sqrt(cs2);
   }
 
-  // Initial particles.
-  const auto blocks = geometry::read_blocks(scene);
+  // Initial particles: the nozzle of §7.1 ([geometry.nozzle], if any), then the blocks, which
+  // override it site by site (last wins). A nozzle scene needs no block.
+  const auto nozzle = geometry::read_nozzle(scene, model_.dx);
+  std::vector<geometry::Block> blocks;
+  if (!nozzle || scene.table("geometry").has("block")) blocks = geometry::read_blocks(scene);
+  if (nozzle) geometry::build_nozzle(store_, *nozzle, model_.dx, model_.mass, model_.eos.rho0, blocks);
   geometry::fill_lattice(store_, blocks, model_.dx, model_.mass, model_.eos.rho0);
   auto geo = scene.table("geometry");
   if (store_.n_local() == 0) geo.fail("block", "the blocks contain no lattice site");
@@ -125,6 +130,7 @@ void Simulation::schema(scene::Scene& scene) {
   read_box(scene);
   physics::make_effects(scene, physics::Model{});
   geometry::read_blocks(scene);
+  geometry::read_nozzle(scene, 0.0);
 }
 
 physics::StepContext Simulation::context() {
