@@ -86,5 +86,45 @@ TEST(StaticDrop, LaplacePressureAndSpuriousVelocities) {
   EXPECT_LT(v_max, 0.05 * v_cap) << "spurious velocity " << v_max << " m/s vs √(σ/(ρR)) " << v_cap;
 }
 
+/// Water viscosity (μ = 1e-3 Pa s) with the two switches that stop the density correction from
+/// pumping energy (README.md "Water viscosity"): planar C_i (`correction_curvature = false`,
+/// removes the per-step noise of κ^F in E12) and the E19 flag with hysteresis ±0.04 (removes the
+/// flag flicker, whose C_i jumps reach 0.35). Without them the kinetic energy does not decay. The
+/// spurious speed is bounded at 50 % of √(σ/(ρR)), not 5 %: what is left at 0.2–0.3 ms is mostly
+/// the cube-symmetric breathing of the drop, which μ = 1e-3 damps only over milliseconds
+/// (measured 0.33 m/s = 35 %, README.md).
+TEST(StaticDrop, WaterViscositySettlesWithPlanarCorrectionAndFlagHysteresis) {
+  auto sim = test::load_case("static_drop", {"fluid.mu=1.0e-3", "free_surface.correction_curvature=false",
+                                             "free_surface.flag_hysteresis=0.04"});
+  const double sigma = 0.072, rho0 = sim->model().eos.rho0;
+  const double n = double(sim->store().n_local());
+  const double R = std::cbrt(3 * n / (4 * std::numbers::pi)) * sim->model().dx;
+  const double p_laplace = 2 * sigma / R, v_cap = std::sqrt(sigma / (rho0 * R));
+  const double end = sim->run_params().end_time, t_settle = 2.0 * end / 3.0, t_start = end / 6.0;
+  double p_sum = 0, v_max = 0, ke_start = 0, ke_late = 0;
+  long n_late = 0;
+  while (sim->time() < end) {
+    sim->step();
+    if (sim->steps() % 10 != 0) continue;
+    const double ke = sim->diagnostics().kinetic_energy;
+    if (sim->time() <= t_start) ke_start = std::max(ke_start, ke);
+    if (sim->time() < t_settle) continue;
+    const DropSample d = sample(*sim, R);
+    p_sum += d.p_interior;
+    v_max = std::max(v_max, d.max_speed);
+    ke_late += ke;
+    ++n_late;
+  }
+  ASSERT_GT(n_late, 20);
+  ke_late /= double(n_late);
+  const double p_mean = p_sum / double(n_late);
+  std::printf("static drop, mu = 1e-3: p_interior = %.1f Pa (%+.1f %% of 2σ/R), max |v| = %.4f m/s (%.1f %% of "
+              "√(σ/(ρR))), KE late/start = %.3g\n",
+              p_mean, 100 * (p_mean / p_laplace - 1), v_max, 100 * v_max / v_cap, ke_late / ke_start);
+  EXPECT_LT(ke_late, 0.05 * ke_start) << "the kinetic energy has not decayed";
+  EXPECT_NEAR(p_mean / p_laplace, 1.0, 0.15) << "interior pressure " << p_mean << " Pa vs 2σ/R " << p_laplace;
+  EXPECT_LT(v_max, 0.5 * v_cap) << "spurious velocity " << v_max << " m/s vs √(σ/(ρR)) " << v_cap;
+}
+
 }  // namespace
 }  // namespace jetsph

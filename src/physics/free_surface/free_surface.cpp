@@ -1,4 +1,5 @@
 /// @file free_surface.cpp
+/// Passes A–C and step 6 of physics.md §8 (§3.3 E16, §4 E17–E24) and the optional E19 hysteresis.
 #include "physics/free_surface/free_surface.hpp"
 
 #include <algorithm>
@@ -45,6 +46,10 @@ std::unique_ptr<Effect> FreeSurface::from_scene(scene::Scene& scene, const Model
   p.correction.literal_curvature =
       t.get_bool("literal_curvature", false, "use κ instead of the mean curvature κ/2 in C_i (D8)");
   p.cap_correction = t.get_bool("cap_correction", false, "cap C_i Σ W_ij at the bulk lattice sum (§3.3 safeguard)");
+  p.flag_hysteresis = t.get_real("flag_hysteresis", 0.0, "-", Range::closed(0.0, 0.2),
+                                 "surface flag with hysteresis: set below c_surf - this, cleared above "
+                                 "c_surf + this (E19; 0: off)");
+  if (p.flag_hysteresis > 0 && c.cover_vector) t.fail("flag_hysteresis", "applies to the colour flag, not the cover vector");
   p.curvature_needed = tension || (p.density_correction && p.use_curvature_in_correction);
   if (!t.present() && !tension) return nullptr;
   return std::make_unique<FreeSurface>(p);
@@ -64,6 +69,7 @@ void FreeSurface::before_density(StepContext& ctx) {
     ScopedTimer t(T, T.id(kernels::ColourMatrixStage::name));
     kernels::colour_matrix_ref({r.x, r.y, r.z, m, kind}, {s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf()},
                                list, p_.colour);
+    if (p_.flag_hysteresis > 0) apply_flag_hysteresis(ctx);
     nb.refresh_ghosts(s, Field::colour);
     nb.refresh_ghosts(s, Field::Linv);
     nb.refresh_ghosts(s, Field::surf);
@@ -114,6 +120,29 @@ void FreeSurface::before_density(StepContext& ctx) {
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < nl; ++i)
     if (wsum[i] > 0) corr[i] = Real(std::min(double(corr[i]), std::max(1.0, bulk / double(wsum[i]))));
+}
+
+void FreeSurface::apply_flag_hysteresis(StepContext& ctx) {
+  // Overrides pass A's flag (c < c_surf) with a two-threshold one. The state is kept by particle
+  // id (stable across the SFC sorts); a particle seen for the first time (start, inflow, a rank
+  // migration) keeps pass A's plain flag.
+  auto& s = ctx.store;
+  const Index nl = s.n_local();
+  const auto* id = s.id();
+  const std::int32_t* kind = s.kind();
+  const Real* c = s.colour();
+  std::int32_t* surf = s.surf();
+  std::int64_t max_id = -1;
+  for (Index i = 0; i < nl; ++i) max_id = std::max<std::int64_t>(max_id, id[i]);
+  if (static_cast<std::int64_t>(flag_prev_.size()) <= max_id) flag_prev_.resize(std::size_t(max_id) + 1, -1);
+  const double on = p_.colour.c_surf - p_.flag_hysteresis, off = p_.colour.c_surf + p_.flag_hysteresis;
+  for (Index i = 0; i < nl; ++i) {
+    if (kind[i] != static_cast<std::int32_t>(Kind::fluid)) continue;
+    signed char& prev = flag_prev_[std::size_t(id[i])];
+    if (prev == 1) surf[i] = c[i] < off;
+    else if (prev == 0) surf[i] = c[i] < on;
+    prev = static_cast<signed char>(surf[i]);
+  }
 }
 
 }  // namespace jetsph::physics

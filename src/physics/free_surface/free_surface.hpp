@@ -4,7 +4,10 @@
 /// delta function and normal (E20–E22), nearest surface particle (E16), band curvature and its
 /// extension (E23–E24), and C_i = 1/(1 − R_i) (E11–E15) written into `corr`.
 /// On with a [free_surface] table, and always with [surface_tension] (which reads n̂, δ, κ^F).
+/// Optional switch `flag_hysteresis` (default 0 = E19 as written): see Params::flag_hysteresis.
 #pragma once
+#include <vector>
+
 #include "kernels/density/density_correction.hpp"
 #include "kernels/surface/surface.hpp"
 #include "physics/effect.hpp"
@@ -23,6 +26,11 @@ class FreeSurface final : public Effect {
     bool curvature_needed = true;    // passes C: surface tension on, or curvature in C_i (D8)
     bool use_curvature_in_correction = true;  // false: planar C_i (k = 0)
     bool cap_correction = false;     // §3.3 safeguard: C_i Σ W_ij <= S~/dx³
+    /// E19 with hysteresis ε [-]: a flagged particle stays flagged while c < c_surf + ε, an
+    /// unflagged one becomes flagged only when c < c_surf − ε. Stops the flag (and with it d_i
+    /// and C_i of E16, which jump by up to 0.35) from flickering for particles whose colour
+    /// hovers at c_surf. 0 = off (E19 as written). cases/validation/static_drop/README.md.
+    double flag_hysteresis = 0;
   };
   explicit FreeSurface(const Params& p) : p_(p) {}
   static std::unique_ptr<Effect> from_scene(scene::Scene& scene, const Model& model);
@@ -32,7 +40,9 @@ class FreeSurface final : public Effect {
   const Params& params() const { return p_; }
 
  private:
+  void apply_flag_hysteresis(StepContext& ctx);
   Params p_;
+  std::vector<signed char> flag_prev_;  // flag_hysteresis: last flag by particle id (-1 unknown)
 };
 
 }  // namespace jetsph::physics
