@@ -295,8 +295,7 @@ void Simulation::check_state() const {
 
 void Simulation::step() {
   auto& s = store_;
-  if (!forces_ready_) {
-    rebuild_lists();
+  if (!forces_ready_) {  // a⁰: steps 2–8 of §8 once (compute_forces builds the first lists)
     compute_forces();
     check_state();
   }
@@ -350,8 +349,7 @@ void Simulation::step() {
 }
 
 void Simulation::run(io::SnapshotWriter* writer, Progress* progress) {
-  if (!forces_ready_) {
-    rebuild_lists();
+  if (!forces_ready_) {  // a⁰: steps 2–8 of §8 once (compute_forces builds the first lists)
     compute_forces();
     check_state();
   }

@@ -42,6 +42,33 @@ DropSample sample(integrator::Simulation& sim, double R) {
   return out;
 }
 
+/// What both tests measure: the run to end_time sampled every 10 steps (≈ 1.8 µs); kinetic energy
+/// peak over the first sixth (start-up), then means over the last third (README.md).
+struct DropRun {
+  double p_mean = 0, v_max = 0, ke_start = 0, ke_late = 0;
+  long n_late = 0;
+};
+DropRun run_and_measure(integrator::Simulation& sim, double R) {
+  const double end = sim.run_params().end_time;
+  const double t_settle = 2.0 * end / 3.0, t_start = end / 6.0;
+  DropRun out;
+  double p_sum = 0;
+  while (sim.time() < end) {
+    sim.step();
+    if (sim.steps() % 10 != 0) continue;
+    const double ke = sim.diagnostics().kinetic_energy;
+    if (sim.time() <= t_start) out.ke_start = std::max(out.ke_start, ke);
+    if (sim.time() < t_settle) continue;
+    const DropSample d = sample(sim, R);
+    p_sum += d.p_interior;
+    out.v_max = std::max(out.v_max, d.max_speed);
+    out.ke_late += ke;
+    ++out.n_late;
+  }
+  if (out.n_late > 0) out.ke_late /= double(out.n_late), out.p_mean = p_sum / double(out.n_late);
+  return out;
+}
+
 TEST(StaticDrop, LaplacePressureAndSpuriousVelocities) {
   auto sim = test::load_case("static_drop");
   const double sigma = 0.072, rho0 = sim->model().eos.rho0;  // [N m^-1], [kg m^-3] as in the scene
@@ -52,27 +79,8 @@ TEST(StaticDrop, LaplacePressureAndSpuriousVelocities) {
   const double p_laplace = 2 * sigma / R;                // [Pa]
   const double v_cap = std::sqrt(sigma / (rho0 * R));    // [m s^-1]
 
-  const double end = sim->run_params().end_time;
-  const double t_settle = 2.0 * end / 3.0;   // measure over the last third (README.md)
-  const double t_start = end / 6.0;          // start-up window for the kinetic-energy check
-  const int every = 10;                      // sample every 10 steps (≈ 1.8 µs)
-  double p_sum = 0, v_max = 0, ke_start = 0, ke_late = 0;
-  long n_late = 0;
-  while (sim->time() < end) {
-    sim->step();
-    if (sim->steps() % every != 0) continue;
-    const double ke = sim->diagnostics().kinetic_energy;
-    if (sim->time() <= t_start) ke_start = std::max(ke_start, ke);
-    if (sim->time() < t_settle) continue;
-    const DropSample d = sample(*sim, R);
-    p_sum += d.p_interior;
-    v_max = std::max(v_max, d.max_speed);
-    ke_late += ke;
-    ++n_late;
-  }
+  const auto [p_mean, v_max, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
   ASSERT_GT(n_late, 20);
-  ke_late /= double(n_late);
-  const double p_mean = p_sum / double(n_late);
   RecordProperty("p_interior_Pa", std::to_string(p_mean));
   RecordProperty("max_speed_m_per_s", std::to_string(v_max));
   std::printf("static drop: R = %.4g m, p_interior = %.1f Pa (2σ/R = %.1f Pa, %+.1f %%), max |v| = %.4f m/s "
@@ -100,24 +108,8 @@ TEST(StaticDrop, WaterViscositySettlesWithPlanarCorrectionAndFlagHysteresis) {
   const double n = double(sim->store().n_local());
   const double R = std::cbrt(3 * n / (4 * std::numbers::pi)) * sim->model().dx;
   const double p_laplace = 2 * sigma / R, v_cap = std::sqrt(sigma / (rho0 * R));
-  const double end = sim->run_params().end_time, t_settle = 2.0 * end / 3.0, t_start = end / 6.0;
-  double p_sum = 0, v_max = 0, ke_start = 0, ke_late = 0;
-  long n_late = 0;
-  while (sim->time() < end) {
-    sim->step();
-    if (sim->steps() % 10 != 0) continue;
-    const double ke = sim->diagnostics().kinetic_energy;
-    if (sim->time() <= t_start) ke_start = std::max(ke_start, ke);
-    if (sim->time() < t_settle) continue;
-    const DropSample d = sample(*sim, R);
-    p_sum += d.p_interior;
-    v_max = std::max(v_max, d.max_speed);
-    ke_late += ke;
-    ++n_late;
-  }
+  const auto [p_mean, v_max, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
   ASSERT_GT(n_late, 20);
-  ke_late /= double(n_late);
-  const double p_mean = p_sum / double(n_late);
   std::printf("static drop, mu = 1e-3: p_interior = %.1f Pa (%+.1f %% of 2σ/R), max |v| = %.4f m/s (%.1f %% of "
               "√(σ/(ρR))), KE late/start = %.3g\n",
               p_mean, 100 * (p_mean / p_laplace - 1), v_max, 100 * v_max / v_cap, ke_late / ke_start);

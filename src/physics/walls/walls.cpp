@@ -36,24 +36,20 @@ void Walls::boundary(StepContext& ctx) {
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     const auto k = static_cast<Kind>(kind[i]);
-    if (k == Kind::fluid) {
-      vw.x[i] = v.x[i];  // the viscous term sees fluid velocities unchanged
-      vw.y[i] = v.y[i];
-      vw.z[i] = v.z[i];
-      continue;
+    if (k != Kind::fluid) {
+      p[i] = Real(std::max(double(p[i]), p_min));
+      rho[i] = Real(eos.density(p[i]));  // E29
     }
-    p[i] = Real(std::max(double(p[i]), p_min));
-    rho[i] = Real(eos.density(p[i]));  // E29
-    if (k == Kind::wall && no_slip) {
-      // E30: û_w = 2 v_w − ṽ_w (walls are fixed: v_w = 0)
-      vw.x[i] = Real(2) * v.x[i] - vw.x[i];
-      vw.y[i] = Real(2) * v.y[i] - vw.y[i];
-      vw.z[i] = Real(2) * v.z[i] - vw.z[i];
-    } else if (k == Kind::wall) {
-      // free slip: the viscous term sees each fluid particle's own velocity — use the extrapolated
-      // ṽ_w, which makes the wall shear vanish to first order
+    if (k == Kind::wall) {
+      // E30: û_w = 2 v_w − ṽ_w (walls are fixed: v_w = 0). Free slip keeps the extrapolated ṽ_w,
+      // which makes the wall shear vanish to first order.
+      if (no_slip) {
+        vw.x[i] = Real(2) * v.x[i] - vw.x[i];
+        vw.y[i] = Real(2) * v.y[i] - vw.y[i];
+        vw.z[i] = Real(2) * v.z[i] - vw.z[i];
+      }
     } else {
-      vw.x[i] = v.x[i];  // buffer: prescribed velocity, no mirroring (§6)
+      vw.x[i] = v.x[i];  // fluid unchanged; buffer: prescribed velocity, no mirroring (§6)
       vw.y[i] = v.y[i];
       vw.z[i] = v.z[i];
     }
