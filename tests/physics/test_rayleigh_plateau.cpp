@@ -14,8 +14,9 @@
 /// the start-at-rest transient (cosh-like) and before the non-linear stage. Theory: E34 for the actual
 /// column, R_eq = sqrt(N dx³/(π λ)) from the particle count and x = k R_eq.
 ///   kR = 0.69: ω within 15 % of E34 (the tolerance).
-///   kR = 1.2 (same scene, --set overrides): does not grow, A stays below 1.2 A(0) and swings back
-///   below A(0)/2 (E35 continued to x > 1: A0 cos(ωt), period 0.9 ms). Disabled: it fails (see there).
+///   kR = 1.2 (same scene, --set overrides, at dx = 7.5 µm): does not grow, A stays below 1.2 A(0)
+///   and swings back below A(0)/2 (E35 continued to x > 1: A0 cos(ωt), period 0.9 ms). At dx = 15 µm
+///   it grows: the curvature estimate needs R0 = 10 dx to resolve the axial term (see there).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -183,14 +184,14 @@ TEST(RayleighPlateau, OptimumWavelengthGrowsAtTheWeberRate) {
   EXPECT_NEAR(omega / run.omega_th, 1.0, 0.15);
 }
 
-// DISABLED: fails at the resolutions this suite can afford. The kR = 1.2 column GROWS (A 6.7 -> 12.8 µm
-// in 0.38 ms at dx = 15 µm, ≈ 1700 s⁻¹; 7.2 -> 8.6 µm in 0.21 ms at dx = 10 µm) instead of oscillating:
-// the CSF curvature κ^F of the surface particles has the wrong-signed cos(kz) mode at dx = 15 µm
-// (−600 m⁻¹ against the exact A(k² − 1/R²) = +580 m⁻¹) and a third of it at dx = 10 µm (README.md).
-// Enable it when the curvature estimate resolves the axial term.
-TEST(RayleighPlateau, DISABLED_ShortWavelengthOscillatesInsteadOfGrowing) {
-  // λ = 26 dx = 390 µm: kR0 = 1.21 > 1, E35 has no growing root.
-  const auto run = run_column({"run.end_time=3.0e-4", "domain.hi=[2.4e-4, 2.4e-4, 3.9e-4]",
+// kR = 1.2 at R0 = 10 dx (dx = 7.5 µm). At R0 = 5 dx (the kR = 0.69 test's resolution) the column
+// GROWS (A 6.7 -> 12.8 µm in 0.38 ms, ≈ 1700 s⁻¹): the CSF curvature κ^F of the surface particles
+// has the wrong-signed cos(kz) mode there (−600 m⁻¹ against the exact A(k² − 1/R²) = +580 m⁻¹), and
+// a third of it at R0 = 7.5 dx (README.md). At R0 = 10 dx it oscillates back: 7.60 -> 3.44 µm in
+// 0.3 ms, max 1.005 A(0) (measured, 16 296 particles, 1 650 steps).
+TEST(RayleighPlateau, ShortWavelengthOscillatesInsteadOfGrowing) {
+  // λ = 52 dx = 390 µm: kR0 = 1.21 > 1, E35 has no growing root.
+  const auto run = run_column({"run.end_time=3.0e-4", "domain.spacing=7.5e-6", "domain.hi=[2.4e-4, 2.4e-4, 3.9e-4]",
                                "geometry.block[0].wavelength=3.9e-4", "geometry.block[0].center=[0.0, 0.0, 1.95e-4]",
                                "geometry.block[0].extent=[0.0, 3.9e-4, 0.0]"});
   ASSERT_GT(run.x, 1.0);
