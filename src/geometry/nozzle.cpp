@@ -54,6 +54,9 @@ std::optional<NozzleParams> read_nozzle(scene::Scene& scene, double dx) {
                                                "inflow buffer thickness in lattice layers (3 = R_c, §7.2)"));
   p.v_ref = t.get_real("v_ref", p.v_ref, "m s^-1", Range::positive(),
                        "mean exit velocity; Q = π (D/2)² v_ref sets the initial profiles (§7.5, E31)");
+  p.at_rest = t.get_choice("start", "flowing", {"flowing", "rest"},
+                           "initial liquid velocity: the §7.5 profiles, or at rest (then ramp the inflow: "
+                           "[inflow] ramp_time)") == "rest";
   if (!t.present()) return p;  // documenting
   if (p.straight && res_given && p.D_res != p.D)
     t.fail("reservoir_diameter", "a straight nozzle has reservoir_diameter = diameter; drop one of the two keys");
@@ -147,7 +150,7 @@ Index build_nozzle(particles::ParticleStore& store, const NozzleParams& p, doubl
     r.y[i] = rb.y[i] = Real(sites[s].y);
     r.z[i] = rb.z[i] = Real(sites[s].z);
     v.x[i] = v.y[i] = Real(0);
-    v.z[i] = Real(l.velocity_z(sites[s].x, sites[s].y, sites[s].z));
+    v.z[i] = p.at_rest ? Real(0) : Real(l.velocity_z(sites[s].x, sites[s].y, sites[s].z));
     store.m()[i] = Real(mass);
     store.rho()[i] = Real(rho0);
     store.kind()[i] = sites[s].kind;

@@ -55,6 +55,7 @@ struct NozzleParams {
   int buffer_layers = 3;  // inflow buffer thickness in dx (3 dx = R_c, §7.2)
   double v_ref = 5.5;     // mean exit velocity [m s^-1]
   bool straight = false;  // D_res = D: straight tube, cubic packing intact down to the exit (§7.1)
+  bool at_rest = false;   // start = "rest": liquid at rest at t = 0 (for [inflow] ramp_time), else §7.5
 };
 
 /// Where the nozzle's parts lie, and the values the scene's other tables need [m, m s^-1, m³ s^-1].

@@ -66,6 +66,34 @@ TEST(Inflow, StreamlineSpeedsCarryQ) {
               inflow.centre_velocity(), 2 * Q / (std::numbers::pi * R * R));
 }
 
+// Start-up ramp ([inflow] ramp_time): the buffer speeds follow ramp(t) = sin²(π t/(2 t_r)) from 0,
+// evaluated at the midpoint of the coming drift, and reach the E31 speeds at t_r.
+TEST(Inflow, RampStartsFromRestAndReachesTheProfile) {
+  const double t_r = 2.0e-6;  // s: ≈ 40 steps
+  auto sim = test::load_case("inflow", {"inflow.ramp_time=2.0e-6"});
+  const auto& inflow = inflow_of(*sim);
+  EXPECT_DOUBLE_EQ(inflow.ramp(0.0), 0.0);
+  EXPECT_NEAR(inflow.ramp(0.5 * t_r), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(inflow.ramp(t_r), 1.0);
+  auto check = [&](double f, const char* when) {
+    auto& s = sim->store();
+    int n = 0;
+    for (Index i = 0; i < s.n_local(); ++i) {
+      if (s.kind()[i] != static_cast<std::int32_t>(Kind::buffer)) continue;
+      const double rr = std::hypot(double(s.r().x[i]), double(s.r().y[i]));
+      ASSERT_NEAR(s.v().z[i], -f * inflow.speed(rr), 1e-5) << when;
+      ++n;
+    }
+    EXPECT_GT(n, 0);
+  };
+  check(0.0, "t = 0");
+  while (sim->time() < 0.5 * t_r) sim->step();
+  check(inflow.ramp(sim->time() + 0.5 * sim->dt()), "mid-ramp");
+  EXPECT_GT(inflow.ramp(sim->time()), 0.4);
+  while (sim->time() < t_r + sim->dt()) sim->step();
+  check(1.0, "after the ramp");
+}
+
 TEST(Inflow, ExitFluxAndProfileMatchPrescribedInflow) {
   auto sim = test::load_case("inflow");
   const double t_end = sim->run_params().end_time;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <set>
 #include <utility>
 
@@ -27,6 +28,8 @@ std::unique_ptr<Effect> Inflow::from_scene(scene::Scene& scene, const Model& mod
   p.thickness = t.get_real("thickness", 0.0, "m", Range::non_negative(), "buffer thickness (0: 3 dx = R_c)");
   p.parabolic = t.get_choice("profile", "parabolic", {"parabolic", "uniform"}, "velocity profile over the streamlines") ==
                 "parabolic";
+  p.ramp_time = t.get_real("ramp_time", 0.0, "s", Range::non_negative(),
+                           "start-up: speeds ramp as sin²(π t/(2 t_r)) from 0 (use with [geometry.nozzle] start = \"rest\"); 0 = none");
   if (p.thickness == 0) p.thickness = 3 * model.dx;
   if (!t.present()) return nullptr;
   if (!scene.has_table("walls"))
@@ -37,6 +40,12 @@ std::unique_ptr<Effect> Inflow::from_scene(scene::Scene& scene, const Model& mod
 double Inflow::speed(double r) const {
   if (!p_.parabolic) return v_b_;
   return v_b_ * std::max(0.0, 1.0 - r * r / (p_.radius * p_.radius));  // E31
+}
+
+double Inflow::ramp(double t) const {
+  if (t >= p_.ramp_time) return 1.0;
+  const double s = std::sin(0.5 * std::numbers::pi * t / p_.ramp_time);
+  return s * s;
 }
 
 void Inflow::initialise(StepContext& ctx) {
@@ -64,7 +73,7 @@ void Inflow::initialise(StepContext& ctx) {
     if (kind[i] != kBuffer) continue;
     const double ddx = r.x[i] - p_.axis[0], ddy = r.y[i] - p_.axis[1];
     v.x[i] = v.y[i] = Real(0);
-    v.z[i] = Real(-speed(std::sqrt(ddx * ddx + ddy * ddy)));
+    v.z[i] = Real(-ramp(ctx.time) * speed(std::sqrt(ddx * ddx + ddy * ddy)));
   }
 }
 
@@ -75,6 +84,16 @@ void Inflow::after_drift(StepContext& ctx, MassBudget& budget) {
   std::int32_t* kind = s.kind();
   const Real* m = s.m();
   const Real zi = Real(p_.interface_z);
+  if (ctx.time < p_.ramp_time + ctx.dt) {
+    // During the ramp: the buffer's speed for the next drift, at its midpoint (the step is
+    // taken as the current one; the position error is O(Δt²) per step and ends with the ramp).
+    const double f = ramp(ctx.time + 0.5 * ctx.dt);
+    for (Index i = 0; i < n; ++i) {
+      if (kind[i] != kBuffer) continue;
+      const double ddx = r.x[i] - p_.axis[0], ddy = r.y[i] - p_.axis[1];
+      v.z[i] = Real(-f * speed(std::sqrt(ddx * ddx + ddy * ddy)));
+    }
+  }
   for (Index i = 0; i < n; ++i) {
     if (kind[i] != kBuffer || r.z[i] >= zi) continue;
     kind[i] = static_cast<std::int32_t>(Kind::fluid);  // promotion: keeps r, v, m (§7.2)
@@ -95,7 +114,8 @@ void Inflow::insert_particles(StepContext& ctx, MassBudget&) {
     r.x[i] = rb.x[i] = Real(sd.x);
     r.y[i] = rb.y[i] = Real(sd.y);
     r.z[i] = rb.z[i] = Real(sd.z + sd.vz * (ctx.time - sd.t));  // where it would be had it been created on time
-    v.z[i] = Real(sd.vz);
+    // The streamline's speed now (differs from sd.vz only during the start-up ramp).
+    v.z[i] = Real(-ramp(ctx.time + 0.5 * ctx.dt) * speed(std::hypot(sd.x - p_.axis[0], sd.y - p_.axis[1])));
     s.m()[i] = Real(ctx.model.mass);
     s.rho()[i] = Real(ctx.model.eos.rho0);
     s.kind()[i] = kBuffer;
