@@ -275,6 +275,20 @@ DropletCensus find_droplets(const ParticleInput& in, const DropletParams& params
   return out;
 }
 
+DropletTracker::DropletTracker(const Params& params, State state)
+    : p_(params),
+      tracks_(std::move(state.tracks)),
+      measurements_(std::move(state.measurements)),
+      t_prev_(state.t_prev),
+      t_b_(state.t_b),
+      t_b_lower_(state.t_b_lower),
+      next_serial_(state.next_serial),
+      born_below_(state.born_below) {}
+
+DropletTracker::State DropletTracker::state() const {
+  return {tracks_, measurements_, t_prev_, t_b_, t_b_lower_, next_serial_, born_below_};
+}
+
 void DropletTracker::update(double t, const DropletCensus& census) {
   if (t_prev_ && !(t > *t_prev_))
     throw std::invalid_argument("DropletTracker::update: times must increase");

@@ -137,7 +137,22 @@ class DropletTracker {
     bool born_below = false;      // first seen below the station: never measured
   };
 
+  /// Everything update() carries from one census to the next: with the Params, a tracker
+  /// rebuilt from its State continues exactly (checkpoint/restart).
+  struct State {
+    std::vector<Track> tracks;
+    std::vector<Measurement> measurements;
+    std::optional<double> t_prev;  // last census time [s]
+    std::optional<double> t_b;     // [s]
+    double t_b_lower = 0;          // [s]
+    std::int64_t next_serial = 0;
+    std::int64_t born_below = 0;
+  };
+
   explicit DropletTracker(const Params& params) : p_(params) {}
+  DropletTracker(const Params& params, State state);
+  State state() const;
+  const Params& params() const { return p_; }
 
   /// Adds the census taken at time t [s] (times strictly increasing).
   void update(double t, const DropletCensus& census);

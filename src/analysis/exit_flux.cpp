@@ -16,6 +16,34 @@ ExitFlux::ExitFlux(double z_plane, double dx, const Params& params)
   clear_profile();
 }
 
+ExitFlux::State ExitFlux::state() const {
+  State s;
+  s.above.assign(above_.begin(), above_.end());
+  std::sort(s.above.begin(), s.above.end());
+  s.times = times_;
+  s.volume = volume_;
+  s.sum_vz = sum_vz_;
+  s.sum_r = sum_r_;
+  s.sum_r2 = sum_r2_;
+  s.count = count_;
+  s.profile_samples = profile_samples_;
+  return s;
+}
+
+void ExitFlux::restore(const State& s) {
+  if (s.count.size() != static_cast<std::size_t>(p_.n_bins) || s.times.size() != s.volume.size())
+    throw std::invalid_argument("ExitFlux::restore: state of a different profile or inconsistent");
+  above_.clear();
+  above_.insert(s.above.begin(), s.above.end());
+  times_ = s.times;
+  volume_ = s.volume;
+  sum_vz_ = s.sum_vz;
+  sum_r_ = s.sum_r;
+  sum_r2_ = s.sum_r2;
+  count_ = s.count;
+  profile_samples_ = s.profile_samples;
+}
+
 void ExitFlux::clear_profile() {
   sum_vz_.assign(p_.n_bins, 0.0);
   sum_r_.assign(p_.n_bins, 0.0);

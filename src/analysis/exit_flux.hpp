@@ -18,6 +18,7 @@
 #include <array>
 #include <cstdint>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "particles/particle_store.hpp"
@@ -33,6 +34,18 @@ class ExitFlux {
     std::array<double, 2> axis{0, 0};  // (x, y) of the vertical axis [m]
   };
   ExitFlux(double z_plane, double dx, const Params& params);
+
+  /// Everything sample() carries between calls (checkpoint/restart): restore(state()) on a fresh
+  /// ExitFlux of the same z_plane, dx and Params continues the count exactly.
+  struct State {
+    std::vector<std::pair<std::int64_t, bool>> above;  // id → above the plane, ascending id
+    std::vector<double> times, volume;                 // [s], [m³]
+    std::vector<double> sum_vz, sum_r, sum_r2;         // profile accumulators
+    std::vector<long long> count;
+    long long profile_samples = 0;
+  };
+  State state() const;
+  void restore(const State& state);
 
   /// Counts the crossings since the previous call (none at the first call) and adds the slab's
   /// particles to the profile accumulators.

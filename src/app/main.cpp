@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include "analysis/jet_monitor.hpp"
+#include "analysis/summary.hpp"
 #include "core/error.hpp"
 #include "core/progress.hpp"
 #include "integrator/simulation.hpp"
@@ -60,6 +62,8 @@ struct Prepared {
   io::SnapshotOptions output;
   bool snapshots = true;
   std::unique_ptr<integrator::Simulation> sim;
+  analysis::JetSetup jet;                              // the set-up the analysis refers to
+  std::optional<analysis::JetAnalysisParams> analysis;  // [analysis], if present
 };
 
 /// The [output] table.
@@ -76,9 +80,11 @@ void read_output(scene::Scene& scene, io::SnapshotOptions& options, bool& snapsh
 }
 
 Prepared prepare(const std::string& path, const std::vector<std::string>& overrides) {
-  Prepared p{scene::Scene::from_file(path, overrides), {}, true, nullptr};
+  Prepared p{scene::Scene::from_file(path, overrides), {}, true, nullptr, {}, std::nullopt};
   read_output(p.scene, p.output, p.snapshots);
   p.sim = std::make_unique<integrator::Simulation>(p.scene);
+  p.jet = analysis::jet_setup_of(p.scene, *p.sim);
+  p.analysis = analysis::read_jet_analysis(p.scene, p.jet, p.sim->run_params().end_time);
   p.scene.finish();
   return p;
 }
@@ -103,6 +109,19 @@ int run_command(const std::string& path, const std::string& out_dir, int threads
     fmt::print("output       {}\n", fs::absolute(out_dir).string());
   }
   std::fflush(stdout);
+  // Observers: run statistics for the summary of every run, the jet analysis if [analysis].
+  analysis::RunInfo run_info;
+  run_info.scene = path;
+  run_info.git_hash = build::git_hash;
+  run_info.precision = real_name;
+  run_info.threads = omp_get_max_threads();
+  analysis::RunStats stats(run_info);
+  sim.add_observer(&stats);
+  std::unique_ptr<analysis::JetMonitor> monitor;
+  if (p.analysis) {
+    monitor = std::make_unique<analysis::JetMonitor>(*p.analysis, p.jet, fs::path(out_dir));
+    sim.add_observer(monitor.get());
+  }
   Progress progress(quiet ? nullptr : stderr, sim.run_params().end_time, sim.run_params().progress_interval);
   sim.run(writer.get(), &progress);
   const double wall = progress.elapsed();
@@ -116,6 +135,9 @@ int run_command(const std::string& path, const std::string& out_dir, int threads
   fmt::print("mass budget  initial {:.6e} kg, added {:.3e}, removed {:.3e}, now {:.6e} (closure {:.2e})\n",
              mb.initial, mb.added, mb.removed, d.mass_fluid,
              mb.initial > 0 ? (mb.initial + mb.added - mb.removed - d.mass_fluid) / mb.initial : 0.0);
+  const auto summary = analysis::make_summary(stats.info(), monitor.get(), analysis::shared_dir());
+  analysis::write_summary(fs::path(out_dir), summary);
+  fmt::print("summary      {}\n", (fs::absolute(out_dir) / "summary.md").string());
   return 0;
 }
 
@@ -136,6 +158,9 @@ int main(int argc, char** argv) {
   run->add_option("--threads,-t", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)");
   run->add_option("--set,-s", overrides, "override a scene value: table.key=value (TOML syntax), repeatable");
   run->add_flag("--quiet,-q", quiet, "no progress line");
+  std::string shared;
+  run->add_option("--shared", shared, "folder of the paper's reference tables (default $JETSPH_SHARED_DIR, else "
+                                      "<source>/../shared)");
 
   std::vector<std::string> check_paths;
   auto* check = app.add_subcommand("check", "validate scenes (parse, ranges, geometry); writes nothing");
@@ -150,6 +175,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (!shared.empty()) setenv("JETSPH_SHARED_DIR", shared.c_str(), 1);  // read by analysis::shared_dir()
   try {
     if (app.got_subcommand("info")) {
       fmt::print("{}", info_text());
@@ -158,6 +184,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand(keys)) {
       auto s = scene::Scene::schema_only();
       integrator::Simulation::schema(s);
+      analysis::read_jet_analysis(s, analysis::JetSetup{}, 0.0);
       io::SnapshotOptions options;
       bool snapshots = true;
       read_output(s, options, snapshots);

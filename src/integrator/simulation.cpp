@@ -360,11 +360,13 @@ void Simulation::run(io::SnapshotWriter* writer, Progress* progress) {
     writer->write(store_, time_, step_);
   };
   snapshot();
+  for (auto* o : observers_) o->on_start(*this);
   double next_out = run_.output_interval > 0 ? time_ + run_.output_interval : run_.end_time;
   // A step never lands more than this far past the end (floating-point slack of the time sum).
   const double eps = 1e-9 * run_.end_time;
   while (time_ < run_.end_time - eps && (run_.max_steps == 0 || step_ < run_.max_steps)) {
     step();
+    for (auto* o : observers_) o->on_step(*this);
     if (progress) progress->update(time_, step_, dt_, store_.n_local());
     if (time_ >= next_out - eps && time_ < run_.end_time - eps) {
       snapshot();
@@ -372,6 +374,7 @@ void Simulation::run(io::SnapshotWriter* writer, Progress* progress) {
     }
   }
   snapshot();
+  for (auto* o : observers_) o->on_end(*this);
   if (progress) progress->finish(time_, step_, dt_, store_.n_local());
 }
 

@@ -12,6 +12,7 @@
 
 #include "core/progress.hpp"
 #include "core/timers.hpp"
+#include "integrator/observer.hpp"
 #include "neighbours/neighbour_search.hpp"
 #include "particles/particle_store.hpp"
 #include "physics/effect.hpp"
@@ -54,6 +55,8 @@ class Simulation {
   /// Forces at t = 0 (steps 2–8 of §8 once), then steps until end_time or max_steps. Writes
   /// snapshots through `writer` if given.
   void run(io::SnapshotWriter* writer, Progress* progress);
+  /// Registers an observer called by run() (not owned; must outlive the run).
+  void add_observer(Observer* observer) { observers_.push_back(observer); }
   /// Computes a⁰ if not done yet; one KDK step of the current Δt.
   void step();
   /// Forces and densities at the current positions (steps 2–8 of §8).
@@ -96,6 +99,7 @@ class Simulation {
   std::unique_ptr<neighbours::NeighbourSearch> search_;
   physics::MassBudget budget_;
   StageTimers timers_;
+  std::vector<Observer*> observers_;
   double time_ = 0, dt_ = 0;
   long long step_ = 0;
   bool forces_ready_ = false;

@@ -1,0 +1,172 @@
+/// @file jet_monitor.hpp
+/// On-the-fly analysis of the jet (physics.md §11), switched on by the scene's [analysis] table.
+///
+/// Every `sample_interval` of physical time (default ≥ 20 samples per vibration period and
+/// ≤ 5 µs, the t_b resolution of §11) the monitor takes a droplet census (find_droplets: link
+/// 1.5 dx, N_min = 20, nozzle component = the one reaching above the exit plane), and records
+///   breakup.csv      t, L_b(t), L_b/D, components, drops, satellites, flying particles/fragments
+///   droplets.csv     one row per drop measured at the station (DropletTracker: once, by id overlap)
+///   exit_flux.csv    t, net volume through the exit plane since t = 0, flux of the interval (ExitFlux)
+///   mass_budget.csv  t, fluid mass, initial/added/removed mass and the relative closure
+/// in the run's output directory. Every file is flushed at every sample, so a run cut short keeps
+/// what it measured.
+///
+/// Start-up (§7.5): the tracker starts at the first sample with t ≥ t_exclude (default
+/// L_jet/v_ref + 0.3 ms); drops alive at that first census (detached before t_exclude, among them
+/// the starting-jet head) are tracked but flagged `counted = 0` and left out of the statistics.
+/// L_b statistics also use only samples with t ≥ t_exclude. The break-up time t_b is the first
+/// sample after t = 0 with a detached drop (N ≥ N_min), resolved to one sample interval.
+///
+/// Station (§11): "fixed" at station_z, or "auto": z_exit − (⟨L_b⟩ + 5 D), ⟨L_b⟩ the mean over the
+/// samples in [t_exclude − station_window, t_exclude], fixed once at the tracker's start; it is
+/// clamped to z_outlet + D (a drop must cross it before the outlet removes it), which the summary
+/// reports.
+///
+/// Restart: state() returns everything the monitor carries between samples (JetMonitor::State);
+/// a monitor constructed with the same parameters and restore(state) appends to the existing CSV
+/// files and continues exactly.
+#pragma once
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analysis/droplets.hpp"
+#include "analysis/exit_flux.hpp"
+#include "integrator/observer.hpp"
+#include "physics/effect.hpp"
+
+namespace jetsph::scene {
+class Scene;
+}
+namespace jetsph::particles {
+class ParticleStore;
+}
+
+namespace jetsph::analysis {
+
+/// The physical set-up the analysis refers to (from [geometry.nozzle], [fluid], [vibration],
+/// [surface_tension]); zeros where unknown.
+struct JetSetup {
+  double dx = 0;         // initial particle spacing [m]
+  double D = 150e-6;     // capillary (jet) diameter [m]
+  double v_ref = 5.5;    // mean exit velocity [m s^-1]
+  double L_jet = 0;      // jet region length below the exit, outlet at z_exit − L_jet [m] (0: unknown)
+  double rho0 = 1000;    // [kg m^-3]
+  double mu = 0;         // dynamic viscosity [Pa s]
+  double sigma = 0;      // surface tension [N m^-1] (0: off)
+  double frequency = 0;  // vibration frequency F [Hz] (0: off)
+  double amplitude = 0;  // vibration amplitude A0 [m]
+  double flow_rate() const;  // nominal Q = π D²/4 v_ref [m³ s^-1]
+};
+
+/// [analysis] keys (cases/README.md; defaults see read_jet_analysis).
+struct JetAnalysisParams {
+  double sample_interval = 5e-6;       // [s]
+  bool station_auto = true;            // station = z_exit − (⟨L_b⟩ + 5 D)
+  double station_z = 0;                // fixed station [m] (station_auto false)
+  double station_window = 3e-4;        // averaging window of ⟨L_b⟩ for the auto station [s]
+  double t_exclude = 0;                // start-up exclusion [s]
+  double link_factor = 1.5;            // ℓ / dx [-]
+  Index n_min = 20;                    // [-]
+  double satellite_diameter = 180e-6;  // D_box threshold [m]
+  double z_exit = 0;                   // exit plane [m]
+  bool use_box_diameter = false;       // droplet mean from D_box (the paper's) instead of D_V
+};
+
+/// Reads [analysis]; nullopt when the table is absent (and the scene is not documenting).
+/// Defaults depend on the set-up: sample_interval = min(1/(20 F), 5 µs) (5 µs without vibration),
+/// t_exclude = L_jet/v_ref + 0.3 ms. Checks: ≥ 20 samples per vibration period, the station below
+/// the exit plane and above the outlet, t_exclude below the end time.
+std::optional<JetAnalysisParams> read_jet_analysis(scene::Scene& scene, const JetSetup& setup, double end_time);
+
+/// The set-up of a scene's Simulation: dx, rho0, mu from the model, F and A0 from the vibration
+/// effect, σ from surface_tension, D, v_ref and L_jet from [geometry.nozzle] (read again).
+JetSetup jet_setup_of(scene::Scene& scene, const integrator::Simulation& sim);
+
+class JetMonitor final : public integrator::Observer {
+ public:
+  /// One row of breakup.csv.
+  struct Sample {
+    double t = 0;               // [s]
+    double breakup_length = 0;  // L_b [m]
+    Index components = 0;       // all components (nozzle, drops, flying)
+    Index drops = 0;            // detached, N ≥ N_min
+    Index satellites = 0;       // of the drops, D_box < satellite_diameter
+    Index flying_particles = 0;
+    Index flying_fragments = 0;
+    Index nozzle_particles = 0;
+  };
+  /// Everything carried between samples (checkpoint/restart).
+  struct State {
+    long long samples = 0;
+    double next_sample = 0;                    // [s]
+    std::vector<Sample> history;               // every sample (breakup.csv)
+    std::optional<double> t_b, t_b_lower;      // [s]
+    std::optional<double> station_z;           // once fixed [m]
+    bool station_clamped = false;
+    std::optional<double> tracker_start;       // first census of the tracker [s]
+    std::optional<DropletTracker::State> tracker;
+    ExitFlux::State exit_flux;
+    std::size_t measurements_written = 0;      // rows in droplets.csv
+  };
+
+  /// out_dir empty: no files (tests of the numbers alone).
+  JetMonitor(const JetAnalysisParams& params, const JetSetup& setup, std::filesystem::path out_dir);
+  ~JetMonitor() override;
+
+  // integrator::Observer: sample at the start, whenever next_sample is reached, and at the end.
+  void on_start(integrator::Simulation& sim) override;
+  void on_step(integrator::Simulation& sim) override;
+  void on_end(integrator::Simulation& sim) override;
+
+  /// One census at time t (strictly increasing) of the store's local particles.
+  void sample(double t, particles::ParticleStore& store, const physics::MassBudget& budget);
+
+  State state() const;
+  /// Continues from a state (right after construction; the CSV files are appended to).
+  void restore(State state);
+
+  const JetAnalysisParams& params() const { return p_; }
+  const JetSetup& setup() const { return setup_; }
+  const std::vector<Sample>& history() const { return history_; }
+  std::optional<double> breakup_time() const { return t_b_; }
+  std::optional<double> breakup_time_lower() const { return t_b_lower_; }
+  std::optional<double> station() const { return station_z_; }
+  bool station_clamped() const { return station_clamped_; }
+  std::optional<double> tracker_start() const { return tracker_start_; }
+  /// Drops measured at the station (empty before the tracker starts).
+  const std::vector<DropletTracker::Measurement>& measurements() const;
+  /// Whether a measured drop enters the statistics: born after the tracker's first census.
+  bool counted(const DropletTracker::Measurement& m) const;
+  const ExitFlux& exit_flux() const { return flux_; }
+  const physics::MassBudget& last_budget() const { return budget_; }
+  double last_fluid_mass() const { return fluid_mass_; }
+
+ private:
+  struct Files;
+  void open_files(bool append);
+  void fix_station(double t);
+
+  JetAnalysisParams p_;
+  JetSetup setup_;
+  std::filesystem::path dir_;
+  std::unique_ptr<Files> files_;  // opened at the first sample
+  bool append_ = false;           // restored: append to the existing files, no headers
+  long long samples_ = 0;
+  double next_sample_ = 0;
+  std::vector<Sample> history_;
+  std::optional<double> t_b_, t_b_lower_;
+  std::optional<double> station_z_;
+  bool station_clamped_ = false;
+  std::optional<double> tracker_start_;
+  std::optional<DropletTracker> tracker_;
+  ExitFlux flux_;
+  std::size_t written_ = 0;
+  physics::MassBudget budget_;
+  double fluid_mass_ = 0;  // [kg] at the last sample
+};
+
+}  // namespace jetsph::analysis
