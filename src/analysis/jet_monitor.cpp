@@ -94,6 +94,10 @@ std::optional<JetAnalysisParams> read_jet_analysis(scene::Scene& scene, const Je
   return p;
 }
 
+std::optional<JetAnalysisParams> read_jet_analysis(scene::Scene& scene, const integrator::Simulation& sim) {
+  return read_jet_analysis(scene, jet_setup_of(scene, sim), sim.run_params().end_time);
+}
+
 // ---- files ---------------------------------------------------------------------------------------
 
 struct JetMonitor::Files {

@@ -86,6 +86,10 @@ std::optional<JetAnalysisParams> read_jet_analysis(scene::Scene& scene, const Je
 /// effect, σ from surface_tension, D, v_ref and L_jet from [geometry.nozzle] (read again).
 JetSetup jet_setup_of(scene::Scene& scene, const integrator::Simulation& sim);
 
+/// jet_setup_of + read_jet_analysis with the run's end time. Whoever builds a Simulation from a
+/// scene with [analysis] and calls scene.finish() reads the table with this first (main does).
+std::optional<JetAnalysisParams> read_jet_analysis(scene::Scene& scene, const integrator::Simulation& sim);
+
 class JetMonitor final : public integrator::Observer {
  public:
   /// One row of breakup.csv.

@@ -13,6 +13,7 @@
 #include <string>
 #include <tuple>
 
+#include "analysis/jet_monitor.hpp"
 #include "geometry/nozzle.hpp"
 #include "integrator/simulation.hpp"
 #include "physics/inflow/inflow.hpp"
@@ -352,12 +353,16 @@ TEST(Nozzle, BlocksOverrideTheNozzleSiteBySite) {
   for (const auto& s : carved) EXPECT_GE(s.k, 2);
 }
 
-TEST(Nozzle, QuickJetSceneAgreesWithTheLayout) {
-  auto scene = scene::Scene::from_file(std::string(JETSPH_SOURCE_DIR) + "/cases/jet/quick.toml");
+/// A jet scene's [inflow]/[outlet]/[vibration] agree with nozzle_layout at its dx, and its
+/// particle counts are the §10 row of that dx without the jet region (see the counts test).
+void expect_scene_agrees_with_layout(const std::string& file, double dx, int liquid_and_buffer, int n_buffer,
+                                     int walls) {
+  SCOPED_TRACE(file);
+  auto scene = scene::Scene::from_file(std::string(JETSPH_SOURCE_DIR) + "/" + file);
   integrator::Simulation sim(scene);
+  analysis::read_jet_analysis(scene, sim);  // the [analysis] table (read by main, not the Simulation)
   scene.finish();
-  const double dx = 15e-6;
-  auto again = scene::Scene::from_file(std::string(JETSPH_SOURCE_DIR) + "/cases/jet/quick.toml");
+  auto again = scene::Scene::from_file(std::string(JETSPH_SOURCE_DIR) + "/" + file);
   const auto p = geometry::read_nozzle(again, dx);
   ASSERT_TRUE(p.has_value());
   const NozzleLayout l = geometry::nozzle_layout(*p, dx);
@@ -391,9 +396,18 @@ TEST(Nozzle, QuickJetSceneAgreesWithTheLayout) {
       EXPECT_NEAR(st.v().z[i], l.velocity_z(st.r().x[i], st.r().y[i], st.r().z[i]), 1e-5 * l.v_b);
     }
   }
-  EXPECT_EQ(fluid + buffer, 11080);
-  EXPECT_EQ(buffer, 3 * 316);
-  EXPECT_EQ(wall, 10276);
+  EXPECT_EQ(fluid + buffer, liquid_and_buffer);
+  EXPECT_EQ(buffer, n_buffer);
+  EXPECT_EQ(wall, walls);
+}
+
+TEST(Nozzle, QuickJetSceneAgreesWithTheLayout) {
+  expect_scene_agrees_with_layout("cases/jet/quick.toml", 15e-6, 11080, 3 * 316, 10276);
+}
+
+TEST(Nozzle, ReferenceJetSceneAgreesWithTheLayout) {
+  // dx = 10 µm: 37 380 liquid + buffer (3 layers of 716 sites inside R_res = 15 dx), 20 544 walls.
+  expect_scene_agrees_with_layout("cases/jet/reference.toml", 10e-6, 37380, 3 * 716, 20544);
 }
 
 TEST(Nozzle, SimulationLaysTheNozzleThenTheBlocks) {
