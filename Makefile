@@ -26,6 +26,7 @@ build: configure
 
 run: build
 	$(BUILD)/jetsph run $(SCENE) --out $(OUT)
+	/usr/bin/python3 tools/plot_jet.py run $(OUT)
 
 test: build
 	ctest --preset $(PRESET) -j $(JOBS)
