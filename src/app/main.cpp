@@ -1,10 +1,16 @@
 /// @file main.cpp
-/// The jetsph command line (CLI11): run, check, info, keys. Exit codes: 0 success, 1 usage,
-/// 2 bad input (file:line: key: message), 3 a run that went bad, 4 any other failure.
+/// The jetsph command line (CLI11): run, restart, check, info, keys. Exit codes: 0 success,
+/// 1 usage, 2 bad input (file:line: key: message), 3 a run that went bad (blow-up report,
+/// diagnostic snapshot), 4 any other failure, 5 stopped on request (`stop` file in the output
+/// directory, SIGTERM, SIGINT) after writing a checkpoint: continue with `jetsph restart`.
 #include <unistd.h>
 
+#include <atomic>
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <filesystem>
 #include <fmt/format.h>
 #include <omp.h>
@@ -12,7 +18,9 @@
 #include "core/error.hpp"
 #include "core/progress.hpp"
 #include "integrator/simulation.hpp"
+#include "io/checkpoint.hpp"
 #include "io/snapshot.hpp"
+#include "io/snapshot_reader.hpp"
 #include "jetsph/build_info.hpp"
 #include "particles/field_table.hpp"
 #include "physics/effect.hpp"
@@ -54,11 +62,49 @@ std::string info_text() {
       build::hdf5_version);
 }
 
+constexpr int kExitStopped = 5;
+
+// SIGTERM / SIGINT: the handler only records the signal; the step loop finishes the step, writes a
+// checkpoint and exits with kExitStopped. SA_RESETHAND: a second signal acts as usual (kills).
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal flag must be lock-free");
+extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig, std::memory_order_relaxed); }
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+}
+
+/// The [checkpoint] table.
+struct CheckpointSettings {
+  long long every_steps = 0;
+  double every_wall_s = 0;
+  int keep = 3;
+  bool at_end = false;
+  std::string dir = "checkpoints";
+};
+
+void read_checkpoint_settings(scene::Scene& scene, CheckpointSettings& c) {
+  auto t = scene.table("checkpoint", "periodic checkpoints for `jetsph restart` (a stop file, SIGTERM and SIGINT "
+                                     "always write one)");
+  c.every_steps = t.get_int("every_steps", 0, scene::Range::non_negative(), "write a checkpoint every this many steps (0: off)");
+  c.every_wall_s = t.get_real("every_wall_s", 0.0, "s (wall)", scene::Range::non_negative(),
+                              "write a checkpoint when this much wall time has passed since the last one (0: off)");
+  c.keep = static_cast<int>(t.get_int("keep", 3, scene::Range::closed(1, 1000), "newest checkpoints kept (older ones deleted)"));
+  c.at_end = t.get_bool("at_end", false, "also write one at the end of the run (to extend it with restart --set run.end_time=...)");
+  c.dir = t.get_string("dir", "checkpoints", "directory of the checkpoints, relative to the output directory");
+}
+
 /// Everything a run reads from the scene, validated; nothing written.
 struct Prepared {
   scene::Scene scene;
   io::SnapshotOptions output;
   bool snapshots = true;
+  CheckpointSettings checkpoint;
   std::unique_ptr<integrator::Simulation> sim;
 };
 
@@ -75,36 +121,109 @@ void read_output(scene::Scene& scene, io::SnapshotOptions& options, bool& snapsh
   options.extra_fields = out.get_string_list("fields", names, "fields written in addition to the OUT-flagged ones");
 }
 
-Prepared prepare(const std::string& path, const std::vector<std::string>& overrides) {
-  Prepared p{scene::Scene::from_file(path, overrides), {}, true, nullptr};
+Prepared prepare(scene::Scene scene) {
+  Prepared p{std::move(scene), {}, true, {}, nullptr};
   read_output(p.scene, p.output, p.snapshots);
+  read_checkpoint_settings(p.scene, p.checkpoint);
   p.sim = std::make_unique<integrator::Simulation>(p.scene);
   p.scene.finish();
   return p;
 }
 
-int run_command(const std::string& path, const std::string& out_dir, int threads,
-                const std::vector<std::string>& overrides, bool quiet) {
-  if (threads > 0) omp_set_num_threads(threads);
-  Prepared p = prepare(path, overrides);  // validates everything before anything is written
+Prepared prepare(const std::string& path, const std::vector<std::string>& overrides) {
+  return prepare(scene::Scene::from_file(path, overrides));
+}
+
+std::string join_lines(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += x + "\n";
+  return s;
+}
+
+/// Runs a prepared simulation (fresh or restored) into `out_dir`. `restored_snapshots` >= 0: the
+/// snapshot series goes on from that count.
+int execute(Prepared& p, const std::string& scene_path, const std::vector<std::string>& overrides,
+            const std::string& out_dir, bool quiet, long long restored_snapshots, const std::string& banner) {
   auto& sim = *p.sim;
-  fmt::print("jetsph {} (git {}), {} precision, {} OpenMP threads\nscene        {}\n{}", build::version,
-             build::git_hash, real_name, omp_get_max_threads(), path, sim.describe());
+  fmt::print("jetsph {} (git {}), {} precision, {} OpenMP threads\n{}scene        {}\n{}", build::version,
+             build::git_hash, real_name, omp_get_max_threads(), banner, scene_path, sim.describe());
+  std::map<std::string, std::string> attributes{{"scene_path", scene_path},
+                                                {"scene_text", p.scene.text()},
+                                                {"git_hash", build::git_hash},
+                                                {"version", build::version},
+                                                {"build_type", build::build_type},
+                                                {"build_info", info_text()}};
   std::unique_ptr<io::SnapshotWriter> writer;
   if (p.snapshots) {
-    writer = std::make_unique<io::SnapshotWriter>(
-        fs::path(out_dir), p.output,
-        std::map<std::string, std::string>{{"scene_path", path},
-                                           {"scene_text", p.scene.text()},
-                                           {"git_hash", build::git_hash},
-                                           {"version", build::version},
-                                           {"build_type", build::build_type},
-                                           {"build_info", info_text()}});
-    fmt::print("output       {}\n", fs::absolute(out_dir).string());
+    writer = std::make_unique<io::SnapshotWriter>(fs::path(out_dir), p.output, attributes);
+    if (restored_snapshots >= 0) writer->resume(static_cast<std::size_t>(restored_snapshots));
   }
+  fmt::print("output       {}\n", fs::absolute(out_dir).string());
+  auto ckpt_attributes = attributes;
+  ckpt_attributes["scene_overrides"] = join_lines(overrides);
+  ckpt_attributes["out_dir"] = fs::absolute(out_dir).string();
+  ckpt_attributes.erase("version");
+  ckpt_attributes.erase("git_hash");
+  const fs::path ckpt_dir = fs::path(out_dir) / p.checkpoint.dir;
+  io::CheckpointWriter checkpoints(ckpt_dir, p.checkpoint.keep, ckpt_attributes);
+  fs::path last_checkpoint;
+  auto write_checkpoint = [&](const char* why) {
+    ScopedTimer t(sim.timers(), sim.timers().id("checkpoint"));
+    last_checkpoint = checkpoints.write(sim);
+    if (!quiet || std::string_view(why) != "periodic")
+      fmt::print(stderr, "\ncheckpoint   {} ({}, step {}, t = {:.6e} s)\n", last_checkpoint.string(), why, sim.steps(),
+                 sim.time());
+  };
   std::fflush(stdout);
+
+  const fs::path stop_file = fs::path(out_dir) / "stop";
+  const auto& cs = p.checkpoint;
+  auto last_wall = std::chrono::steady_clock::now();
+  bool stop_by_file = false;
+  auto after_step = [&](integrator::Simulation& s) {
+    std::error_code ec;
+    stop_by_file = fs::exists(stop_file, ec);
+    const bool stop = stop_by_file || g_stop_signal.load(std::memory_order_relaxed) != 0;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_wall).count();
+    const bool due = (cs.every_steps > 0 && s.steps() % cs.every_steps == 0) || (cs.every_wall_s > 0 && wall >= cs.every_wall_s);
+    if (stop || due) {
+      write_checkpoint(stop ? "stop requested" : "periodic");
+      last_wall = std::chrono::steady_clock::now();
+    }
+    return !stop;
+  };
+
+  install_stop_handlers();
   Progress progress(quiet ? nullptr : stderr, sim.run_params().end_time, sim.run_params().progress_interval);
-  sim.run(writer.get(), &progress);
+  bool finished = false;
+  try {
+    finished = sim.run(writer.get(), &progress, after_step);
+  } catch (const BlowUpError& e) {
+    // Diagnostic snapshot of the bad state (snapshot layout), the report, and the last good
+    // checkpoint left as it is.
+    const fs::path diag = fs::path(out_dir) / fmt::format("blowup_{:09d}.h5", e.step());
+    const fs::path report = fs::path(out_dir) / "blowup_report.txt";
+    fs::create_directories(out_dir);
+    io::SnapshotOptions all = p.output;
+    for (const auto& f : particles::field_table) all.extra_fields.emplace_back(f.name);
+    io::SnapshotWriter(fs::path(out_dir), all, attributes).write_file(sim.store(), sim.time(), sim.steps(), diag);
+    const auto previous = io::list_checkpoints(ckpt_dir);
+    const std::string good = previous.empty() ? std::string("none") : previous.back().string();
+    std::ofstream(report) << e.what() << "\n\n" << e.details() << "\ndiagnostic snapshot " << diag.string()
+                          << "\nlast good checkpoint " << good << "\n";
+    throw RunError(fmt::format("{}\n  diagnostic snapshot {}\n  full report {}\n  last good checkpoint {}", e.what(),
+                               diag.string(), report.string(), good));
+  }
+  if (!finished) {
+    std::error_code ec;
+    if (stop_by_file) fs::remove(stop_file, ec);  // so that the restart does not stop at once
+    const int sig = g_stop_signal.load();
+    fmt::print("\nstopped      at step {}, t = {:.6e} s ({}); continue with: jetsph restart {}\n", sim.steps(),
+               sim.time(), sig ? fmt::format("signal {}", sig) : std::string("stop file, removed"),
+               last_checkpoint.string());
+    return kExitStopped;
+  }
+  if (cs.at_end) write_checkpoint("end of run");
   const double wall = progress.elapsed();
   const auto d = sim.diagnostics();
   const auto& mb = sim.mass_budget();
@@ -117,6 +236,56 @@ int run_command(const std::string& path, const std::string& out_dir, int threads
              mb.initial, mb.added, mb.removed, d.mass_fluid,
              mb.initial > 0 ? (mb.initial + mb.added - mb.removed - d.mass_fluid) / mb.initial : 0.0);
   return 0;
+}
+
+int run_command(const std::string& path, const std::string& out_dir, int threads,
+                const std::vector<std::string>& overrides, bool quiet) {
+  if (threads > 0) omp_set_num_threads(threads);
+  Prepared p = prepare(path, overrides);  // validates everything before anything is written
+  return execute(p, path, overrides, out_dir, quiet, -1, "");
+}
+
+/// Keys a restart may change with --set: the end of the run and the checkpoint schedule.
+bool restart_may_set(const std::string& assignment) {
+  const std::string key = assignment.substr(0, assignment.find('='));
+  auto trim = [](std::string s) {
+    s.erase(0, s.find_first_not_of(" \t"));
+    s.erase(s.find_last_not_of(" \t") + 1);
+    return s;
+  };
+  const std::string k = trim(key);
+  return k == "run.end_time" || k == "run.max_steps" || k == "run.progress_interval" || k.starts_with("checkpoint.");
+}
+
+int restart_command(const std::string& file, std::string out_dir, int threads,
+                    const std::vector<std::string>& extra, bool quiet) {
+  io::CheckpointInfo info;
+  try {
+    info = io::read_checkpoint_info(file);
+  } catch (const std::runtime_error& e) {
+    throw InputError(file, 0, "", e.what());
+  }
+  for (const auto& o : extra)
+    if (!restart_may_set(o))
+      throw InputError("--set", 0, o.substr(0, o.find('=')),
+                       "a restart may change only run.end_time, run.max_steps, run.progress_interval and "
+                       "checkpoint.* (the rest is the checkpointed run's scene)");
+  // Bitwise continuation needs the thread count of the run that wrote the checkpoint.
+  omp_set_num_threads(threads > 0 ? threads : info.threads);
+  if (threads > 0 && threads != info.threads)
+    fmt::print(stderr, "warning: the checkpoint was written with {} threads; {} threads give a valid but not "
+               "bitwise identical continuation\n", info.threads, threads);
+  std::vector<std::string> overrides = info.overrides;
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  Prepared p = prepare(scene::Scene::from_string(info.scene_text, info.scene_path, overrides));
+  io::load_checkpoint(file, *p.sim);
+  if (out_dir.empty()) {
+    io::SnapshotReader in(file);
+    out_dir = in.attribute_string("out_dir");
+  }
+  const auto st = p.sim->saved_state();
+  return execute(p, info.scene_path, overrides, out_dir, quiet, st.snapshots,
+                 fmt::format("restart      {} (step {}, t = {:.6e} s)\n", file, st.step, st.time));
 }
 
 }  // namespace
@@ -136,6 +305,16 @@ int main(int argc, char** argv) {
   run->add_option("--threads,-t", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)");
   run->add_option("--set,-s", overrides, "override a scene value: table.key=value (TOML syntax), repeatable");
   run->add_flag("--quiet,-q", quiet, "no progress line");
+
+  std::string restart_file, restart_out;
+  auto* restart = app.add_subcommand("restart", "continue a run from its checkpoint (bitwise identical with the same "
+                                                "thread count); the scene comes from the checkpoint");
+  restart->add_option("checkpoint", restart_file, "checkpoint file, e.g. out/checkpoints/ckpt_000001000.h5")->required();
+  restart->add_option("--out,-o", restart_out, "output directory (default: the one of the checkpointed run)");
+  restart->add_option("--threads,-t", threads, "OpenMP threads (default: those of the checkpointed run)");
+  restart->add_option("--set,-s", overrides, "change run.end_time, run.max_steps, run.progress_interval or "
+                                             "checkpoint.*: table.key=value, repeatable");
+  restart->add_flag("--quiet,-q", quiet, "no progress line");
 
   std::vector<std::string> check_paths;
   auto* check = app.add_subcommand("check", "validate scenes (parse, ranges, geometry); writes nothing");
@@ -161,6 +340,8 @@ int main(int argc, char** argv) {
       io::SnapshotOptions options;
       bool snapshots = true;
       read_output(s, options, snapshots);
+      CheckpointSettings checkpoint;
+      read_checkpoint_settings(s, checkpoint);
       fmt::print("{}", scene::schema_markdown(s.schema()));
       return 0;
     }
@@ -177,6 +358,7 @@ int main(int argc, char** argv) {
       }
       return failed ? 2 : 0;
     }
+    if (app.got_subcommand(restart)) return restart_command(restart_file, restart_out, threads, overrides, quiet);
     return run_command(scene_path, out_dir, threads, overrides, quiet);
   } catch (const InputError& e) {
     fmt::print(stderr, "{}\n", e.what());

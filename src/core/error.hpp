@@ -35,4 +35,21 @@ class RunError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The blow-up diagnosis of a run (Simulation::check_state, dt collapse): what() is the summary
+/// (check, stage, particle id, kind, position, velocity, density, nearest neighbours, time, step);
+/// details() the full neighbour table. The CLI writes both and a diagnostic snapshot (exit 3).
+class BlowUpError : public RunError {
+ public:
+  BlowUpError(const std::string& summary, std::string details, long long step, double time)
+      : RunError(summary), details_(std::move(details)), step_(step), time_(time) {}
+  const std::string& details() const { return details_; }
+  long long step() const { return step_; }
+  double time() const { return time_; }
+
+ private:
+  std::string details_;
+  long long step_;
+  double time_;
+};
+
 }  // namespace jetsph

@@ -37,6 +37,8 @@ RunParams read_run(scene::Scene& scene) {
                                    "wall time between progress lines when the output is not a terminal");
   r.rho_bound = t.get_real("density_bound", 0.5, "-", Range::open_closed(0.0, 1.0),
                            "stop with an error when a fluid density leaves rho0 (1 ± this)");
+  r.dt_collapse = t.get_real("dt_collapse", 0.01, "-", Range::closed(0.0, 1.0),
+                             "stop with an error when the E33 step falls below this fraction of the first step (0: off)");
   return r;
 }
 
@@ -265,41 +267,112 @@ void Simulation::compute_forces() {
   forces_ready_ = true;
 }
 
-void Simulation::check_state() const {
-  // Blow-up diagnosis: a NaN or a fluid density out of bounds stops the run with the culprit.
+void Simulation::check_state(const char* stage) const {
+  // Blow-up diagnosis: a NaN/inf or a fluid density out of bounds stops the run with the culprit.
   auto& s = const_cast<particles::ParticleStore&>(store_);
   const Index n = s.n_local();
   const Real* rho = s.rho();
-  const auto a = s.a(), r = s.r();
+  const Real* p = s.p();
+  const auto a = s.a(), r = s.r(), v = s.v();
   const std::int32_t* kind = s.kind();
   const double lo = model_.eos.rho0 * (1 - run_.rho_bound), hi = model_.eos.rho0 * (1 + run_.rho_bound);
   // A particle whose support is less than half filled (a flying particle, a tiny fragment) has a
   // low summation density by construction; only compression is an error there.
   const Real* wsum = s.wsum();
   const double half_bulk = 0.5 * model_.lattice_sum / (model_.dx * model_.dx * model_.dx);
+  auto finite = [&](Index i) {
+    return std::isfinite(a.x[i]) && std::isfinite(a.y[i]) && std::isfinite(a.z[i]) && std::isfinite(r.x[i]) &&
+           std::isfinite(r.y[i]) && std::isfinite(r.z[i]) && std::isfinite(v.x[i]) && std::isfinite(v.y[i]) &&
+           std::isfinite(v.z[i]) && std::isfinite(p[i]);
+  };
   Index bad = -1;
 #pragma omp parallel for reduction(max : bad) schedule(static)
   for (Index i = 0; i < n; ++i) {
     if (kind[i] != kFluid) continue;
-    const bool finite = std::isfinite(a.x[i]) && std::isfinite(a.y[i]) && std::isfinite(a.z[i]) &&
-                        std::isfinite(r.x[i]) && std::isfinite(r.y[i]) && std::isfinite(r.z[i]);
     const bool too_light = rho[i] < lo && wsum[i] >= half_bulk;
-    if (!finite || !(rho[i] <= hi) || too_light) bad = std::max(bad, i);
+    if (!finite(i) || !(rho[i] <= hi) || too_light) bad = std::max(bad, i);
   }
-  if (bad >= 0)
-    throw RunError(fmt::format("step {} t = {:.6e} s: fluid particle id {} at ({:.4e}, {:.4e}, {:.4e}) m has "
-                               "rho = {:.6g} kg/m^3 (bounds {:.6g}..{:.6g}), a = ({:.3e}, {:.3e}, {:.3e}) m/s^2",
-                               step_, time_, s.id()[bad], r.x[bad], r.y[bad], r.z[bad], rho[bad], lo, hi,
-                               a.x[bad], a.y[bad], a.z[bad]));
+  if (bad < 0) return;
+  const std::string check =
+      !finite(bad) ? "non-finite position, velocity, acceleration or pressure"
+      : !(rho[bad] <= hi)
+          ? fmt::format("density above rho0 (1 + {}) = {:.6g} kg/m^3 (run.density_bound)", run_.rho_bound, hi)
+          : fmt::format("density below rho0 (1 - {}) = {:.6g} kg/m^3 with a filled support (run.density_bound)",
+                        run_.rho_bound, lo);
+  blow_up(bad, check, stage);
+}
+
+void Simulation::blow_up(Index i, const std::string& check, const char* stage) const {
+  auto& s = const_cast<particles::ParticleStore&>(store_);
+  const auto r = s.r(), v = s.v(), a = s.a();
+  static constexpr const char* kinds[] = {"fluid", "wall", "buffer"};
+  const int k = s.kind()[i];
+  const char* kind_name = k >= 0 && k < 3 ? kinds[k] : "?";
+  std::string summary = fmt::format(
+      "blow-up at step {} t = {:.9e} s (dt = {:.4e} s): {}, detected after {}\n"
+      "  particle id {} ({}), index {}\n"
+      "  position     ({:.9e}, {:.9e}, {:.9e}) m\n"
+      "  velocity     ({:.6e}, {:.6e}, {:.6e}) m/s\n"
+      "  acceleration ({:.6e}, {:.6e}, {:.6e}) m/s^2\n"
+      "  density {:.9g} kg/m^3, pressure {:.6g} Pa, kernel sum {:.6g} m^-3",
+      step_, time_, dt_, check, stage, s.id()[i], kind_name, i, r.x[i], r.y[i], r.z[i], v.x[i], v.y[i], v.z[i],
+      a.x[i], a.y[i], a.z[i], s.rho()[i], s.p()[i], s.wsum()[i]);
+  // Neighbours: the Verlet row of i (if the lists exist), nearest first.
+  std::vector<std::pair<double, Index>> near;
+  if (search_ && search_->stats().builds > 0 && i < search_->list().n_rows) {
+    const auto list = search_->list();
+    for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
+      const Index j = list.neighbours[q];
+      if (j == s.dummy()) continue;
+      const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
+      near.emplace_back(std::sqrt(dx * dx + dy * dy + dz * dz), j);
+    }
+    std::sort(near.begin(), near.end(), [](const auto& x, const auto& y) {
+      return x.first < y.first || (!(y.first < x.first) && x.second < y.second);  // NaN distances last-ish
+    });
+  }
+  std::string details = fmt::format("neighbours in the Verlet list (R_c = {:.4e} m, skin {:.4e} m): {}\n",
+                                    model_.support, model_.skin, near.size());
+  details += "  id          kind    distance [m]  distance/dx  rho [kg/m^3]  |v| [m/s]\n";
+  for (const auto& [d, j] : near) {
+    const int kj = s.kind()[j];
+    const double vj = std::sqrt(double(v.x[j]) * v.x[j] + double(v.y[j]) * v.y[j] + double(v.z[j]) * v.z[j]);
+    details += fmt::format("  {:<11d} {:<7s} {:<13.6e} {:<12.4f} {:<13.6g} {:.4e}{}\n", s.id()[j],
+                           kj >= 0 && kj < 3 ? kinds[kj] : "?", d, d / model_.dx, s.rho()[j], vj,
+                           j >= s.n_local() ? " (periodic image)" : "");
+  }
+  summary += fmt::format("\n  {} neighbours in the list; nearest:", near.size());
+  for (std::size_t q = 0; q < std::min<std::size_t>(near.size(), 6); ++q)
+    summary += fmt::format(" id {} at {:.3e} m;", s.id()[near[q].second], near[q].first);
+  throw BlowUpError(summary, details, step_, time_);
 }
 
 void Simulation::step() {
   auto& s = store_;
   if (!forces_ready_) {  // a⁰: steps 2–8 of §8 once (compute_forces builds the first lists)
     compute_forces();
-    check_state();
+    check_state("the initial force pass (a^0)");
   }
   dt_ = model_.dt_fixed > 0 ? model_.dt_fixed : stable_dt();
+  if (dt_initial_ == 0) dt_initial_ = dt_;
+  if (!(dt_ >= run_.dt_collapse * dt_initial_)) {
+    // dt collapse: E33 follows the fastest fluid particle (acoustic bound) — name it.
+    const auto v = s.v();
+    const std::int32_t* kd = s.kind();
+    Index fastest = 0;
+    double v2max = -1;
+    for (Index i = 0; i < s.n_local(); ++i) {
+      if (kd[i] != kFluid) continue;
+      const double v2 = double(v.x[i]) * v.x[i] + double(v.y[i]) * v.y[i] + double(v.z[i]) * v.z[i];
+      if (!(v2 <= v2max)) fastest = i, v2max = v2;
+      if (std::isnan(v2)) break;
+    }
+    blow_up(fastest,
+            fmt::format("time-step collapse: E33 gives {:.4e} s < {} x the first step {:.4e} s ({} bound; "
+                        "run.dt_collapse); the fastest fluid particle",
+                        dt_, run_.dt_collapse, dt_initial_, dt_bounds().limiting()),
+            "the time-step computation (E33)");
+  }
   const Index n = s.n_local();
   const auto r = s.r(), v = s.v(), a = s.a();
   const std::int32_t* kind = s.kind();
@@ -345,34 +418,83 @@ void Simulation::step() {
       v1.z[i] += half * a1.z[i];
     }
   }
-  check_state();
+  check_state("the force pass (steps 2-8 of §8) and the second kick");
 }
 
-void Simulation::run(io::SnapshotWriter* writer, Progress* progress) {
+bool Simulation::run(io::SnapshotWriter* writer, Progress* progress, const StepHook& after_step) {
   if (!forces_ready_) {  // a⁰: steps 2–8 of §8 once (compute_forces builds the first lists)
     compute_forces();
-    check_state();
+    check_state("the initial force pass (a^0)");
   }
   const int io_id = timers_.id("output");
   auto snapshot = [&] {
     if (!writer) return;
     ScopedTimer t(timers_, io_id);
     writer->write(store_, time_, step_);
+    ++snapshots_;
   };
-  snapshot();
-  double next_out = run_.output_interval > 0 ? time_ + run_.output_interval : run_.end_time;
+  if (!resumed_) {  // a restored run goes on with the schedule of the run it continues
+    snapshot();
+    next_out_ = run_.output_interval > 0 ? time_ + run_.output_interval : run_.end_time;
+  }
+  if (run_.output_interval == 0) next_out_ = run_.end_time;
   // A step never lands more than this far past the end (floating-point slack of the time sum).
   const double eps = 1e-9 * run_.end_time;
   while (time_ < run_.end_time - eps && (run_.max_steps == 0 || step_ < run_.max_steps)) {
     step();
     if (progress) progress->update(time_, step_, dt_, store_.n_local());
-    if (time_ >= next_out - eps && time_ < run_.end_time - eps) {
+    if (time_ >= next_out_ - eps && time_ < run_.end_time - eps) {
       snapshot();
-      while (next_out <= time_ + eps) next_out += run_.output_interval;
+      while (next_out_ <= time_ + eps) next_out_ += run_.output_interval;
+    }
+    if (after_step && !after_step(*this)) {
+      if (progress) progress->finish(time_, step_, dt_, store_.n_local());
+      return false;
     }
   }
   snapshot();
   if (progress) progress->finish(time_, step_, dt_, store_.n_local());
+  return true;
+}
+
+SavedState Simulation::saved_state() const {
+  SavedState st;
+  st.time = time_, st.dt = dt_, st.dt_initial = dt_initial_, st.step = step_;
+  st.forces_ready = forces_ready_;
+  st.lists_built = search_->stats().builds > 0;
+  st.budget = budget_;
+  st.next_id = store_.next_id();
+  st.next_output = next_out_;
+  st.snapshots = snapshots_;
+  return st;
+}
+
+void Simulation::restore(const SavedState& st) {
+  time_ = st.time, dt_ = st.dt, dt_initial_ = st.dt_initial, step_ = st.step;
+  forces_ready_ = st.forces_ready;
+  budget_ = st.budget;
+  store_.set_next_id(st.next_id);
+  next_out_ = st.next_output;
+  snapshots_ = st.snapshots;
+  resumed_ = true;
+  if (!st.lists_built) return;  // compute_forces builds the first lists
+  // The lists were built at r_build, in the store's order (the Morton sort of those positions,
+  // stable within a cell). Rebuilding at r_build finds the same grid, the identity order, the same
+  // ghosts and the same rows; then the current positions go back and the ghosts follow them.
+  const Index n = store_.n_local();
+  const auto r = store_.r(), rb = store_.r_build();
+  std::vector<std::int64_t> ids(store_.id(), store_.id() + n);
+  std::vector<Real> now(3 * std::size_t(n));
+  for (Index i = 0; i < n; ++i) {
+    now[3 * i] = r.x[i], now[3 * i + 1] = r.y[i], now[3 * i + 2] = r.z[i];
+    r.x[i] = rb.x[i], r.y[i] = rb.y[i], r.z[i] = rb.z[i];
+  }
+  search_->rebuild(store_);  // also sets r_build = r, i.e. leaves it unchanged
+  if (!std::equal(ids.begin(), ids.end(), store_.id()))
+    throw std::runtime_error("checkpoint: the particle order is not that of the last neighbour-list build");
+  const auto r1 = store_.r();  // the rebuild resized the arrays (ghosts): fresh pointers
+  for (Index i = 0; i < n; ++i) r1.x[i] = now[3 * i], r1.y[i] = now[3 * i + 1], r1.z[i] = now[3 * i + 2];
+  search_->update_ghosts(store_, particles::HALO);
 }
 
 Diagnostics Simulation::diagnostics() {

@@ -6,6 +6,7 @@
 /// initial particles, but writes nothing: `jetsph check` is construction alone.
 #pragma once
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@ class Scene;
 }
 namespace jetsph::io {
 class SnapshotWriter;
+class Checkpointable;
 }
 
 namespace jetsph::integrator {
@@ -32,6 +34,20 @@ struct RunParams {
   long long max_steps = 0;     // 0 = unlimited
   double progress_interval = 5;  // wall seconds between progress lines when not a terminal
   double rho_bound = 0.5;        // stop when a fluid density leaves rho0 (1 ± rho_bound)
+  double dt_collapse = 0.01;     // stop when the E33 step falls below this fraction of the first
+};
+
+/// What a checkpoint holds besides the particle fields and the effects' own state
+/// (io/checkpoint.hpp): everything the next steps read.
+struct SavedState {
+  double time = 0, dt = 0, dt_initial = 0;  // [s]
+  long long step = 0;
+  bool forces_ready = false;  // a, rho, p of the stored particles are those of the last force pass
+  bool lists_built = false;   // the Verlet lists were built at r_build (rebuilt from it on restart)
+  physics::MassBudget budget;
+  std::int64_t next_id = 0;
+  double next_output = 0;     // [s] time of the next scheduled snapshot
+  long long snapshots = 0;    // snapshots written so far (the writer numbers on from here)
 };
 
 /// Diagnostics of the current state (progress, summaries, tests).
@@ -51,9 +67,13 @@ class Simulation {
   /// Scene::schema_only()).
   static void schema(scene::Scene& scene);
 
+  /// Called after every step (and its snapshot); returning false ends the run there, without a
+  /// final snapshot (the CLI's periodic checkpoints, `stop` file and SIGTERM/SIGINT).
+  using StepHook = std::function<bool(Simulation&)>;
   /// Forces at t = 0 (steps 2–8 of §8 once), then steps until end_time or max_steps. Writes
-  /// snapshots through `writer` if given.
-  void run(io::SnapshotWriter* writer, Progress* progress);
+  /// snapshots through `writer` if given (after a restore: no first snapshot, the schedule goes on).
+  /// Returns false when `after_step` stopped it.
+  bool run(io::SnapshotWriter* writer, Progress* progress, const StepHook& after_step = {});
   /// Computes a⁰ if not done yet; one KDK step of the current Δt.
   void step();
   /// Forces and densities at the current positions (steps 2–8 of §8).
@@ -73,6 +93,16 @@ class Simulation {
   double stable_dt() const { return dt_bounds().min(); }
   Diagnostics diagnostics();
 
+  // ---- checkpoint / restart (io/checkpoint.hpp) --------------------------------------------------
+  SavedState saved_state() const;
+  /// After the store holds the checkpointed particles: takes `state` and, if the lists were built,
+  /// rebuilds them from r_build, so that the lists, the ghosts and the rebuild test are those of
+  /// the uninterrupted run (bitwise identical continuation).
+  void restore(const SavedState& state);
+  /// Components outside the effects with state of their own (an analysis observer); not owned.
+  void add_checkpointable(io::Checkpointable* c) { checkpointables_.push_back(c); }
+  const std::vector<io::Checkpointable*>& checkpointables() const { return checkpointables_; }
+
   particles::ParticleStore& store() { return store_; }
   neighbours::NeighbourSearch& search() { return *search_; }
   const physics::Model& model() const { return model_; }
@@ -86,7 +116,9 @@ class Simulation {
  private:
   physics::StepContext context();
   void rebuild_lists();
-  void check_state() const;
+  /// Blow-up diagnosis: throws BlowUpError naming `stage`, the check and the particle.
+  void check_state(const char* stage) const;
+  [[noreturn]] void blow_up(Index i, const std::string& check, const char* stage) const;
 
   physics::Model model_;
   RunParams run_;
@@ -99,6 +131,11 @@ class Simulation {
   double time_ = 0, dt_ = 0;
   long long step_ = 0;
   bool forces_ready_ = false;
+  double dt_initial_ = 0;       // first E33 step (dt collapse test)
+  double next_out_ = 0;         // time of the next scheduled snapshot [s]
+  long long snapshots_ = 0;     // snapshots written, this and earlier (restarted) runs
+  bool resumed_ = false;        // restored from a checkpoint: no first snapshot
+  std::vector<io::Checkpointable*> checkpointables_;
   bool walls_on_ = false;
   double body_max_ = 0;  // Σ of the effects' largest body accelerations [m s^-2]
 };

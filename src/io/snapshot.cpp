@@ -30,6 +30,7 @@
 #include <type_traits>
 
 #include "io/hdf5_handle.hpp"
+#include "io/snapshot_reader.hpp"
 #include "jetsph/build_info.hpp"
 
 namespace jetsph::io {
@@ -238,9 +239,44 @@ SnapshotWriter::SnapshotWriter(std::filesystem::path dir, SnapshotOptions option
 
 std::filesystem::path SnapshotWriter::write(particles::ParticleStore& store, double time,
                                             long long step) {
-  const std::string name = fmt::format("snap_{:06d}.h5", series_.size());
+  const std::string name = fmt::format("snap_{:06d}.h5", next_index_);
   const std::filesystem::path path = dir_ / name;
-  const std::filesystem::path tmp = dir_ / (name + ".tmp");
+  series_.push_back(write_to(store, time, step, path));
+  ++next_index_;
+  write_xdmf();
+  return path;
+}
+
+void SnapshotWriter::write_file(particles::ParticleStore& store, double time, long long step,
+                                const std::filesystem::path& path) {
+  write_to(store, time, step, path);
+}
+
+void SnapshotWriter::resume(std::size_t count) {
+  series_.clear();
+  next_index_ = count;
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::string name = fmt::format("snap_{:06d}.h5", k);
+    if (!std::filesystem::exists(dir_ / name)) continue;
+    const SnapshotReader in(dir_ / name);
+    Entry e{name, in.attribute_double("time"), in.attribute_int64("n_particles"), {},
+            static_cast<int>(in.type("/xdmf/polyvertex").bytes)};
+    for (const std::string& d : in.datasets("/particles")) {
+      if (d == "r" || d == "position") continue;
+      const auto shape = in.shape("/particles/" + d);
+      const StoredType t = in.type("/particles/" + d);
+      e.fields.push_back({d, shape.size() > 1 ? static_cast<int>(shape[1]) : 1,
+                          t.cls == StoredType::Class::integer, static_cast<int>(t.bytes)});
+    }
+    series_.push_back(std::move(e));
+  }
+  if (!series_.empty()) write_xdmf();
+}
+
+SnapshotWriter::Entry SnapshotWriter::write_to(particles::ParticleStore& store, double time, long long step,
+                                               const std::filesystem::path& path) {
+  const std::string name = path.filename().string();
+  const std::filesystem::path tmp = path.string() + ".tmp";
   const std::string file = tmp.string();
   const Slab slab = local_slab(store.n_local());
 
@@ -317,9 +353,7 @@ std::filesystem::path SnapshotWriter::write(particles::ParticleStore& store, dou
     throw;
   }
   std::filesystem::rename(tmp, path);
-  series_.push_back(std::move(entry));
-  write_xdmf();
-  return path;
+  return entry;
 }
 
 void SnapshotWriter::write_xdmf() const {

@@ -38,9 +38,17 @@ class SnapshotWriter {
                  std::map<std::string, std::string> attributes);
   /// Writes the local particles (ghosts excluded) and updates the XDMF series. Returns the file.
   std::filesystem::path write(particles::ParticleStore& store, double time, long long step);
+  /// One file of the same layout at `path`, outside the series (diagnostic snapshot of a blow-up).
+  void write_file(particles::ParticleStore& store, double time, long long step,
+                  const std::filesystem::path& path);
+  /// A restarted run: numbering goes on at `count`; the files snap_000000 .. count-1 found in
+  /// dir() are taken back into the series (a new output directory starts the series afresh).
+  void resume(std::size_t count);
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
+  struct Entry;
+  Entry write_to(particles::ParticleStore& store, double time, long long step, const std::filesystem::path& path);
   void write_xdmf() const;
   std::filesystem::path dir_;
   SnapshotOptions options_;
@@ -60,6 +68,7 @@ class SnapshotWriter {
     int vertex_bytes;            // integer size of /xdmf/polyvertex
   };
   std::vector<Entry> series_;
+  std::size_t next_index_ = 0;
 };
 
 }  // namespace jetsph::io

@@ -16,6 +16,10 @@
 namespace jetsph::scene {
 class Scene;
 }
+namespace jetsph::io {
+class StateWriter;
+class StateReader;
+}
 
 namespace jetsph::physics {
 
@@ -67,6 +71,12 @@ class Effect {
   virtual void boundary(StepContext&) {}
   /// Pass E of §8: forces added to a after the momentum stage (surface tension).
   virtual void add_force(StepContext&) {}
+
+  /// Checkpoint / restart (io/state_io.hpp, group /effects/<name>): the effect's own state that
+  /// later steps read and that is neither a scene parameter nor a function of the time (pending
+  /// re-seeds, per-id tables). The effect is built from the same scene before load_state.
+  virtual void save_state(io::StateWriter&) const {}
+  virtual void load_state(const io::StateReader&) {}
 };
 
 /// Effects enabled by the scene, in the order of effects.def.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "io/state_io.hpp"
 #include "scene/scene.hpp"
 
 namespace jetsph::physics {
@@ -143,6 +144,15 @@ void FreeSurface::apply_flag_hysteresis(StepContext& ctx) {
     else if (prev == 0) surf[i] = c[i] < on;
     prev = static_cast<signed char>(surf[i]);
   }
+}
+
+void FreeSurface::save_state(io::StateWriter& out) const {
+  out.write_int64s("flag_prev", std::vector<std::int64_t>(flag_prev_.begin(), flag_prev_.end()));
+}
+
+void FreeSurface::load_state(const io::StateReader& in) {
+  const std::vector<std::int64_t> prev = in.read_int64s("flag_prev");
+  flag_prev_.assign(prev.begin(), prev.end());
 }
 
 }  // namespace jetsph::physics

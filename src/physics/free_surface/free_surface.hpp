@@ -37,6 +37,9 @@ class FreeSurface final : public Effect {
 
   std::string_view name() const override { return "free_surface"; }
   void before_density(StepContext& ctx) override;
+  /// flag_hysteresis: the last flag by particle id.
+  void save_state(io::StateWriter& out) const override;
+  void load_state(const io::StateReader& in) override;
   const Params& params() const { return p_; }
 
  private:

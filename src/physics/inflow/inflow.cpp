@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "io/state_io.hpp"
 #include "scene/scene.hpp"
 
 namespace jetsph::physics {
@@ -101,6 +102,25 @@ void Inflow::insert_particles(StepContext& ctx, MassBudget&) {
     s.kind()[i] = kBuffer;
   }
   pending_.clear();
+}
+
+void Inflow::save_state(io::StateWriter& out) const {
+  out.write_double("centre_velocity", v_b_);
+  out.write_int64("streamlines", static_cast<std::int64_t>(n_streamlines_));
+  std::vector<double> seeds;
+  seeds.reserve(5 * pending_.size());
+  for (const Seed& sd : pending_) seeds.insert(seeds.end(), {sd.x, sd.y, sd.z, sd.vz, sd.t});
+  out.write_doubles("pending_seeds", seeds);  // rows x y z vz t
+}
+
+void Inflow::load_state(const io::StateReader& in) {
+  v_b_ = in.read_double("centre_velocity");
+  n_streamlines_ = static_cast<std::size_t>(in.read_int64("streamlines"));
+  const std::vector<double> seeds = in.read_doubles("pending_seeds");
+  if (seeds.size() % 5 != 0) throw std::runtime_error("checkpoint: inflow pending_seeds is not a list of rows of 5");
+  pending_.clear();
+  for (std::size_t k = 0; k < seeds.size(); k += 5)
+    pending_.push_back({seeds[k], seeds[k + 1], seeds[k + 2], seeds[k + 3], seeds[k + 4]});
 }
 
 }  // namespace jetsph::physics

@@ -32,6 +32,9 @@ class Inflow final : public Effect {
   void initialise(StepContext& ctx) override;
   void after_drift(StepContext& ctx, MassBudget& budget) override;
   void insert_particles(StepContext& ctx, MassBudget& budget) override;
+  /// v_b, the streamline count and the re-seeds still pending (promotions since the last rebuild).
+  void save_state(io::StateWriter& out) const override;
+  void load_state(const io::StateReader& in) override;
 
   const Params& params() const { return p_; }
   double centre_velocity() const { return v_b_; }  // v_b [m s^-1]
