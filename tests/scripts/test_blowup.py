@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Blow-up diagnosis (Simulation::check_state, the dt-collapse test): a scene made to blow up
+(cases/small/dam_break.toml at dx = 1 mm with g = 10^4 m/s^2 and c_s = 2 m/s: the column is
+crushed, a fluid density passes 1.5 rho0 within ~15 steps) must stop with exit 3 and a report
+naming the check, the stage, the particle (id, kind, position, velocity, density), its
+neighbours, time and step; write blowup_<step>.h5 (snapshot layout, every field) and
+blowup_report.txt; and leave the last good checkpoint in place (and restartable: it blows up
+again at the same step). The same scene with run.dt_collapse = 0.9 stops on the time-step check."""
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+import h5py
+import numpy as np
+
+source = os.environ["JETSPH_SOURCE_DIR"]
+binary = os.environ["JETSPH_BINARY"]
+scene = os.path.join(source, "cases", "small", "dam_break.toml")
+env = dict(os.environ, OMP_NUM_THREADS="1")
+BAD = ["--set", "domain.spacing=1.0e-3", "--set", "gravity.g=[0.0, 0.0, -1.0e4]", "--set", "fluid.sound_speed=2.0",
+       "--set", "run.max_steps=1000", "--set", "run.output_interval=0.0", "--quiet", "--threads", "1"]
+failures, checked = [], 0
+
+
+def check(cond, msg):
+    global checked
+    checked += 1
+    if not cond:
+        failures.append(msg)
+
+
+def run(args):
+    return subprocess.run([binary] + args, capture_output=True, text=True, env=env, timeout=300)
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    out = os.path.join(tmp, "bad")
+    p = run(["run", scene, "--out", out, "--set", "checkpoint.every_steps=5"] + BAD)
+    check(p.returncode == 3, f"exit {p.returncode}, want 3 (RunError)\n{p.stderr}")
+    m = re.search(r"blow-up at step (\d+) t = (\S+) s", p.stderr)
+    check(m is not None, f"no 'blow-up at step N t = T s' in the report:\n{p.stderr}")
+    for needle in ["density above rho0", "detected after the force pass", "particle id", "(fluid)", "position",
+                   "velocity", "density", "neighbours in the list", "nearest: id", "diagnostic snapshot",
+                   "last good checkpoint"]:
+        check(needle in p.stderr, f"report lacks '{needle}':\n{p.stderr}")
+    if m:
+        step = int(m.group(1))
+        diag = os.path.join(out, f"blowup_{step:09d}.h5")
+        report = os.path.join(out, "blowup_report.txt")
+        check(os.path.exists(diag), f"no diagnostic snapshot {diag}: {os.listdir(out)}")
+        check(os.path.exists(report), "no blowup_report.txt")
+        if os.path.exists(report):
+            text = open(report).read()
+            rows = re.findall(r"^\s+(\d+)\s+(fluid|wall|buffer)\s+(\S+)", text, re.M)
+            check(len(rows) > 10, f"the report's neighbour table has {len(rows)} rows")
+            d = [float(r[2]) for r in rows]
+            check(d == sorted(d), "neighbours not sorted by distance")
+        pid = int(re.search(r"particle id (\d+)", p.stderr).group(1))
+        if os.path.exists(diag):
+            with h5py.File(diag, "r") as f, h5py.File(os.path.join(out, "snap_000000.h5"), "r") as s0:
+                check(f.attrs["step"] == step, f"diagnostic snapshot step {f.attrs['step']}, report {step}")
+                check(set(s0["particles"].keys()) <= set(f["particles"].keys()),
+                      "diagnostic snapshot lacks datasets of a snapshot")
+                ids = f["particles/id"][:]
+                k = np.nonzero(ids == pid)[0]
+                check(len(k) == 1 and f["particles/rho"][k[0]] > 1500.0,
+                      "the reported particle is not in the diagnostic snapshot with rho > 1.5 rho0")
+        ckdir = os.path.join(out, "checkpoints")
+        cks = sorted(os.listdir(ckdir)) if os.path.isdir(ckdir) else []
+        want = f"ckpt_{(step // 5) * 5:09d}.h5"
+        check(cks and cks[-1] == want, f"last good checkpoint {want} expected, have {cks}")
+        if cks:
+            r = run(["restart", os.path.join(ckdir, cks[-1]), "--quiet"])
+            m2 = re.search(r"blow-up at step (\d+)", r.stderr)
+            check(r.returncode == 3 and m2 and int(m2.group(1)) == step,
+                  f"restart from the last good checkpoint: exit {r.returncode}, want the same blow-up at step {step}")
+
+    out = os.path.join(tmp, "dt")
+    p = run(["run", scene, "--out", out, "--set", "run.dt_collapse=0.9"] + BAD)
+    check(p.returncode == 3 and "time-step collapse" in p.stderr and "detected after the time-step computation" in p.stderr,
+          f"dt collapse: exit {p.returncode}\n{p.stderr}")
+
+for f in failures:
+    print("FAIL:", f)
+print(f"{checked - len(failures)} passed, {len(failures)} failed")
+sys.exit(1 if failures else 0)
