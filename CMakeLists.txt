@@ -14,6 +14,7 @@ set(JETSPH_SIMD_ARCHS "native" CACHE STRING "SIMD architectures compiled into th
 option(JETSPH_ENABLE_MPI "domain decomposition over MPI ranks" OFF)
 option(JETSPH_BUILD_TESTS "build the GoogleTest suite" ON)
 option(JETSPH_BUILD_BENCH "build the Google Benchmark programs" ON)
+option(JETSPH_BUILD_FUZZ "libFuzzer target over scene parsing and validation (Clang; fuzz/README.md)" OFF)
 if(NOT JETSPH_REAL MATCHES "^(double|float)$")
   message(FATAL_ERROR "JETSPH_REAL must be 'double' or 'float', got '${JETSPH_REAL}'")
 endif()
@@ -83,6 +84,16 @@ target_include_directories(jetsph_options INTERFACE ${PROJECT_SOURCE_DIR}/src ${
                                                     ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(jetsph_options INTERFACE OpenMP::OpenMP_CXX fmt::fmt Eigen3::Eigen)
 
+if(JETSPH_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "JETSPH_BUILD_FUZZ needs Clang (libFuzzer): use the 'fuzz' preset (clang, libclang-rt-14-dev)")
+  endif()
+  # Everything instrumented for coverage and checked by ASan + UBSan; the fuzz target links libFuzzer.
+  target_compile_options(jetsph_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                  -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(jetsph_options INTERFACE -fsanitize=address,undefined)
+endif()
+
 # ---- kernels: pair loops on plain arrays (see only src/core) ----------------------------------------
 file(GLOB_RECURSE JETSPH_KERNEL_SOURCES CONFIGURE_DEPENDS kernels/*.cpp)
 add_library(jetsph_kernels STATIC ${JETSPH_KERNEL_SOURCES})
@@ -110,4 +121,7 @@ if(JETSPH_BUILD_TESTS)
 endif()
 if(JETSPH_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(JETSPH_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -122,6 +122,20 @@ std::vector<Block> read_blocks(scene::Scene& scene) {
   return blocks;
 }
 
+double lattice_site_bound(const std::vector<Block>& blocks, double dx) {
+  std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const auto& b : blocks) {
+    if (b.kind < 0) continue;
+    std::array<double, 3> l, h;
+    b.bounds(l, h);
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], l[k]), hi[k] = std::max(hi[k], h[k]);
+  }
+  if (lo[0] > hi[0]) return 0;
+  double n = 1;
+  for (int k = 0; k < 3; ++k) n *= std::max(0.0, (hi[k] - lo[k]) / dx) + 4;  // fill_lattice's i0..i1 span
+  return std::isfinite(n) ? n : 1e300;
+}
+
 Index fill_lattice(particles::ParticleStore& store, const std::vector<Block>& blocks, double dx,
                    double mass, double rho0) {
   std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};

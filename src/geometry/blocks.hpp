@@ -42,6 +42,10 @@ std::vector<Block> read_blocks(scene::Scene& scene);
 
 /// Appends one particle per lattice site inside the union of the blocks (last block wins), with
 /// mass m, density rho0, the block's velocity and kind. Returns the number added.
+/// Number of lattice sites fill_lattice visits for these blocks (in double: no overflow; an
+/// upper bound of the particles it makes). The driver rejects a scene above geometry.max_particles.
+double lattice_site_bound(const std::vector<Block>& blocks, double dx);
+
 Index fill_lattice(particles::ParticleStore& store, const std::vector<Block>& blocks, double dx,
                    double mass, double rho0);
 

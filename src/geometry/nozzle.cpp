@@ -117,6 +117,13 @@ double NozzleLayout::velocity_z(double x, double y, double z) const {
   return -v_b * (1.0 - r2 / (R_res * R_res));                       // E31
 }
 
+double nozzle_site_bound(const NozzleParams& p, double dx) {
+  const double R_res = p.straight ? 0.5 * p.D : 0.5 * p.D_res;
+  const double across = 2 * ((R_res + p.wall_layers * dx) / dx + 2);
+  const double n = across * across * ((p.L_cap + p.L_res) / dx + 4);
+  return std::isfinite(n) ? n : 1e300;
+}
+
 Index build_nozzle(particles::ParticleStore& store, const NozzleParams& p, double dx, double mass,
                    double rho0, const std::vector<Block>& overridden) {
   const NozzleLayout l = nozzle_layout(p, dx);

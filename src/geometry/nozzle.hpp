@@ -89,6 +89,10 @@ NozzleLayout nozzle_layout(const NozzleParams& p, double dx);
 /// the table above), except at sites inside any of `overridden` (the scene's [[geometry.block]]s,
 /// which fill_lattice places afterwards, so a block overrides the nozzle: "last wins"; an empty
 /// block carves). Returns the number added.
+/// Number of lattice sites build_nozzle and nozzle_layout visit (in double: an upper bound of the
+/// particles, computed without building anything).
+double nozzle_site_bound(const NozzleParams& p, double dx);
+
 Index build_nozzle(particles::ParticleStore& store, const NozzleParams& p, double dx, double mass,
                    double rho0, const std::vector<Block>& overridden = {});
 

@@ -56,6 +56,11 @@ neighbours::Box read_box(scene::Scene& scene) {
   return b;
 }
 
+double read_max_particles(scene::Scene& scene) {
+  return double(scene.table("geometry").get_int("max_particles", 100000000, Range::closed(1, 2000000000),
+                                                "largest number of lattice sites the geometry may span (memory guard)"));
+}
+
 }  // namespace
 
 Simulation::Simulation(scene::Scene& scene)
@@ -88,6 +93,15 @@ Simulation::Simulation(scene::Scene& scene)
   const auto nozzle = geometry::read_nozzle(scene, model_.dx);
   std::vector<geometry::Block> blocks;
   if (!nozzle || scene.table("geometry").has("block")) blocks = geometry::read_blocks(scene);
+  {  // before anything is built: a typo in dx or a size must not ask for terabytes (or hang)
+    const double max_particles = read_max_particles(scene);
+    const double sites = geometry::lattice_site_bound(blocks, model_.dx) +
+                         (nozzle ? geometry::nozzle_site_bound(*nozzle, model_.dx) : 0.0);
+    if (sites > max_particles)
+      scene.table("geometry").fail("max_particles", fmt::format("the geometry spans about {:.3g} lattice sites at dx = "
+                                                                "{:.4g} m, more than max_particles = {:.4g}",
+                                                                sites, model_.dx, max_particles));
+  }
   if (nozzle) geometry::build_nozzle(store_, *nozzle, model_.dx, model_.mass, model_.eos.rho0, blocks);
   geometry::fill_lattice(store_, blocks, model_.dx, model_.mass, model_.eos.rho0);
   auto geo = scene.table("geometry");
@@ -133,6 +147,7 @@ void Simulation::schema(scene::Scene& scene) {
   physics::make_effects(scene, physics::Model{});
   geometry::read_blocks(scene);
   geometry::read_nozzle(scene, 0.0);
+  read_max_particles(scene);
 }
 
 physics::StepContext Simulation::context() {
