@@ -85,6 +85,12 @@ with tempfile.TemporaryDirectory() as tmp:
             args += ["--set", s]
         expect_error(f"--set {sets}", args, "--set", line, key, out)
 
+    # A geometry of ~10^15 lattice sites is refused before anything is built (memory guard).
+    checked += 1
+    p = run(["check", good, "--set", "domain.spacing=1.0e-7"])
+    if p.returncode != 2 or "key 'geometry.max_particles'" not in p.stderr or "lattice sites" not in p.stderr:
+        failures.append(f"huge geometry: exit {p.returncode}, want 2 naming geometry.max_particles: {p.stderr}")
+
     checked += 1
     p = run(["check", good, "--set", "fluid.mu=2.0e-3"])
     if p.returncode != 0 or "ok" not in p.stdout:
