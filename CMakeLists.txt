@@ -85,8 +85,60 @@ target_link_libraries(jetsph_options INTERFACE OpenMP::OpenMP_CXX fmt::fmt Eigen
 
 # ---- kernels: pair loops on plain arrays (see only src/core) ----------------------------------------
 file(GLOB_RECURSE JETSPH_KERNEL_SOURCES CONFIGURE_DEPENDS kernels/*.cpp)
+list(FILTER JETSPH_KERNEL_SOURCES EXCLUDE REGEX "_simd\\.cpp$")
+file(GLOB_RECURSE JETSPH_SIMD_SOURCES CONFIGURE_DEPENDS kernels/*_simd.cpp)
 add_library(jetsph_kernels STATIC ${JETSPH_KERNEL_SOURCES})
 target_link_libraries(jetsph_kernels PUBLIC jetsph_options)
+
+# SIMD stages (kernels/common/simd.hpp): every *_simd.cpp is compiled once per architecture into an
+# object library jetsph_simd_<arch> with JETSPH_SIMD_ARCH_<ARCH>; simd_dispatch.cpp picks one at run
+# time. JETSPH_SIMD_ARCHS = "native": every architecture that -march=native (the project's flags)
+# supports; or a ;-list of sse4_2, avx2, avx512bw built with per-architecture flags (portable build,
+# base flags without -march).
+set(_jetsph_simd_all sse4_2 avx2 avx512bw)
+set(_jetsph_simd_flags_sse4_2 -msse4.2 -mpopcnt)
+set(_jetsph_simd_flags_avx2 -mavx2 -mfma -mbmi -mbmi2 -mlzcnt -mpopcnt -mf16c)
+set(_jetsph_simd_flags_avx512bw -mavx512f -mavx512cd -mavx512dq -mavx512bw -mavx512vl ${_jetsph_simd_flags_avx2})
+set(_jetsph_simd_macro_sse4_2 XSIMD_WITH_SSE4_2)
+set(_jetsph_simd_macro_avx2 XSIMD_WITH_FMA3_AVX2)
+set(_jetsph_simd_macro_avx512bw XSIMD_WITH_AVX512BW)
+set(JETSPH_SIMD_BUILT "")
+if(JETSPH_SIMD_ARCHS STREQUAL "native")
+  include(CheckCXXSourceCompiles)
+  foreach(_a ${_jetsph_simd_all})
+    set(CMAKE_REQUIRED_FLAGS "-march=native")
+    check_cxx_source_compiles("#include <xsimd/xsimd.hpp>
+#if !${_jetsph_simd_macro_${_a}}
+#error no
+#endif
+int main() { return 0; }" JETSPH_NATIVE_HAS_${_a})
+    unset(CMAKE_REQUIRED_FLAGS)
+    if(JETSPH_NATIVE_HAS_${_a})
+      list(APPEND JETSPH_SIMD_BUILT ${_a})
+    endif()
+  endforeach()
+else()
+  foreach(_a ${JETSPH_SIMD_ARCHS})
+    if(NOT _a IN_LIST _jetsph_simd_all)
+      message(FATAL_ERROR "JETSPH_SIMD_ARCHS: unknown architecture '${_a}' (native, or a list of ${_jetsph_simd_all})")
+    endif()
+    list(APPEND JETSPH_SIMD_BUILT ${_a})
+  endforeach()
+endif()
+foreach(_a ${JETSPH_SIMD_BUILT})
+  string(TOUPPER ${_a} _A)
+  add_library(jetsph_simd_${_a} OBJECT ${JETSPH_SIMD_SOURCES})
+  target_link_libraries(jetsph_simd_${_a} PRIVATE jetsph_options)
+  target_compile_definitions(jetsph_simd_${_a} PRIVATE JETSPH_SIMD_ARCH_${_A}=1)
+  # GCC 12 false positive inside its own AVX-512 intrinsics (_mm512_undefined_* in avx512fintrin.h)
+  target_compile_options(jetsph_simd_${_a} PRIVATE -Wno-maybe-uninitialized)
+  if(NOT JETSPH_SIMD_ARCHS STREQUAL "native")
+    target_compile_options(jetsph_simd_${_a} PRIVATE ${_jetsph_simd_flags_${_a}})
+  endif()
+  target_sources(jetsph_kernels PRIVATE $<TARGET_OBJECTS:jetsph_simd_${_a}>)
+  target_compile_definitions(jetsph_kernels PUBLIC JETSPH_SIMD_HAVE_${_A}=1)
+endforeach()
+message(STATUS "jetsph SIMD architectures: scalar ${JETSPH_SIMD_BUILT} (JETSPH_SIMD_ARCHS=${JETSPH_SIMD_ARCHS})")
 
 # ---- core library: particles, neighbours, physics, integrator, scene, io, analysis -------------------
 file(GLOB_RECURSE JETSPH_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)

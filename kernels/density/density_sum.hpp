@@ -8,6 +8,7 @@
 
 #include "core/pair_list.hpp"
 #include "core/real.hpp"
+#include "kernels/common/simd.hpp"
 #include "kernels/common/smoothing_kernel.hpp"
 
 namespace jetsph::kernels {
@@ -33,5 +34,12 @@ struct DensitySumStage {
 
 void density_sum_ref(const DensitySumStage::In& in, const DensitySumStage::Out& out,
                      const PairListView& list, const DensitySumStage::Params& p);
+/// SIMD version (simd.hpp): `arch` one of compiled_archs() this CPU runs; best = the widest.
+/// The list's rows must be padded to a multiple of the architecture's lanes (simd_lane does).
+void density_sum_simd(const DensitySumStage::In& in, const DensitySumStage::Out& out, const PairListView& list,
+                const DensitySumStage::Params& p, SimdArch arch = SimdArch::best);
+/// Front function: the SIMD version (default) or the reference.
+void density_sum(const DensitySumStage::In& in, const DensitySumStage::Out& out, const PairListView& list,
+          const DensitySumStage::Params& p, Backend backend = Backend::simd);
 
 }  // namespace jetsph::kernels

@@ -12,6 +12,7 @@
 
 #include "core/pair_list.hpp"
 #include "core/real.hpp"
+#include "kernels/common/simd.hpp"
 #include "kernels/common/smoothing_kernel.hpp"
 
 namespace jetsph::kernels {
@@ -42,5 +43,12 @@ struct MomentumStage {
 
 void momentum_ref(const MomentumStage::In& in, const MomentumStage::Out& out, const PairListView& list,
                   const MomentumStage::Params& p);
+/// SIMD version (simd.hpp): `arch` one of compiled_archs() this CPU runs; best = the widest.
+/// The list's rows must be padded to a multiple of the architecture's lanes (simd_lane does).
+void momentum_simd(const MomentumStage::In& in, const MomentumStage::Out& out, const PairListView& list,
+                const MomentumStage::Params& p, SimdArch arch = SimdArch::best);
+/// Front function: the SIMD version (default) or the reference.
+void momentum(const MomentumStage::In& in, const MomentumStage::Out& out, const PairListView& list,
+          const MomentumStage::Params& p, Backend backend = Backend::simd);
 
 }  // namespace jetsph::kernels

@@ -12,6 +12,9 @@ struct PairListView {
   const Index* offsets = nullptr;   // n_rows + 1 entries; row i is [offsets[i], offsets[i+1])
   const Index* neighbours = nullptr;
   Index lane = 1;                   // every row length is a multiple of this
+  /// Every listed index is < n_index (locals, ghosts and the dummy): the length of the particle
+  /// arrays a kernel may read. 0 = unknown (a SIMD stage then scans the list for the largest index).
+  Index n_index = 0;
 };
 
 }  // namespace jetsph

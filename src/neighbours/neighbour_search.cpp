@@ -274,6 +274,7 @@ void NeighbourSearch::make_ghosts(ParticleStore& store) {
 
 void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   const Index n = store.n_local(), n_all = store.size(), lane = params_.lane;
+  built_index_ = n_all + 1;  // locals, ghosts and the dummy at index n_all
   const particles::VecPtr r = store.r();
   const std::vector<std::size_t> cell = cells_of(grid, r.x, r.y, r.z, n_all);
   const CellBuckets buckets = bucket_by_cell(cell, grid.count());
@@ -388,7 +389,7 @@ void NeighbourSearch::refresh_ghosts(ParticleStore& store, Field field) const {
 }
 
 PairListView NeighbourSearch::list() const {
-  return PairListView{built_locals_, offsets_.data(), neighbours_.data(), params_.lane};
+  return PairListView{built_locals_, offsets_.data(), neighbours_.data(), params_.lane, built_index_};
 }
 
 }  // namespace jetsph::neighbours

@@ -92,6 +92,7 @@ class NeighbourSearch {
   Timings timings_;
   std::vector<std::uint64_t> keys_;
   Index built_locals_ = 0;  // store shape at the last build: a different one needs a rebuild
+  Index built_index_ = 0;   // store.size() + 1 at the last build (PairListView::n_index)
   Index built_ghosts_ = 0;
   std::vector<Index> ghost_src_;
   std::vector<std::array<Real, 3>> ghost_shift_;

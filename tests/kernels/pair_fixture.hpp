@@ -45,7 +45,7 @@ struct LatticeBody {
 struct BruteList {
   std::vector<Index> offsets, neighbours;
   Index n_rows = 0, lane = 1;
-  PairListView view() const { return {n_rows, offsets.data(), neighbours.data(), lane}; }
+  PairListView view() const { return {n_rows, offsets.data(), neighbours.data(), lane, n_rows + 1}; }
 };
 
 inline BruteList brute_force_list(const LatticeBody& b, double radius, Index lane = 1) {

@@ -1,0 +1,262 @@
+/// @file simd_impl.hpp
+/// Building blocks of the `*_simd.cpp` pair stages; included only by them. Each such file is
+/// compiled once per SIMD architecture (CMake object library jetsph_simd_<arch>, with that
+/// architecture's flags and JETSPH_SIMD_ARCH_<ARCH> defined), so everything here lives in the
+/// architecture's own namespace `jetsph::kernels::simd_<arch>` and no inline function compiled with
+/// wide-ISA flags can be picked by the linker for a narrower translation unit.
+///
+/// Loop scheme (perf-notes.md): i broadcast, j in lanes, accumulators in registers, one store per
+/// i. The j side is not gathered from the SoA arrays (hardware gathers are the slowest way to fill
+/// lanes on this CPU) but from a packed per-particle record built once per stage call: groups of
+/// four Reals (32 B in double), read with one vector load per record and a 4 × W register
+/// transpose (load4). Rows are padded to a multiple of the register width with the far-away dummy
+/// particle, whose record is made harmless (finite values, outside every support), so there is no
+/// remainder loop; lanes outside the support are removed with a select, never by multiplying by 0.
+/// sqrt and division become rsqrt + Newton steps (rsqrt_nr).
+#pragma once
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <limits>
+#include <new>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include <xsimd/xsimd.hpp>
+
+#include "core/pair_list.hpp"
+#include "core/real.hpp"
+#include "kernels/common/smoothing_kernel.hpp"
+
+#if defined(JETSPH_SIMD_ARCH_AVX512BW)
+#define JETSPH_SIMD_NS simd_avx512bw
+#if !XSIMD_WITH_AVX512BW
+#error "jetsph_simd_avx512bw needs AVX-512BW compiler flags"
+#endif
+#elif defined(JETSPH_SIMD_ARCH_AVX2)
+#define JETSPH_SIMD_NS simd_avx2
+#if !XSIMD_WITH_FMA3_AVX2
+#error "jetsph_simd_avx2 needs AVX2 + FMA compiler flags"
+#endif
+#elif defined(JETSPH_SIMD_ARCH_SSE4_2)
+#define JETSPH_SIMD_NS simd_sse4_2
+#if !XSIMD_WITH_SSE4_2
+#error "jetsph_simd_sse4_2 needs SSE4.2 compiler flags"
+#endif
+#else
+#error "compile *_simd.cpp through a jetsph_simd_<arch> target (JETSPH_SIMD_ARCH_<ARCH>)"
+#endif
+
+namespace jetsph::kernels::JETSPH_SIMD_NS {
+
+#if defined(JETSPH_SIMD_ARCH_AVX512BW)
+using Arch = xsimd::avx512bw;
+#elif defined(JETSPH_SIMD_ARCH_AVX2)
+using Arch = xsimd::fma3<xsimd::avx2>;
+#else
+using Arch = xsimd::sse4_2;
+#endif
+
+using B = xsimd::batch<Real, Arch>;
+using BB = xsimd::batch_bool<Real, Arch>;
+inline constexpr int W = int(B::size);
+
+/// 1/sqrt(x) for x > 0 (lanes with x = 0 give inf or NaN and must be masked by the caller).
+/// Hardware estimate (rsqrt14: 14 bits on AVX-512; rsqrtps: 12 bits elsewhere, via float for
+/// double) refined by Newton steps y ← y (3 − x y²)/2, each of which doubles the number of correct
+/// bits: double needs 2 steps from 14 bits (AVX-512) or 3 from 12 bits; float needs 1. The result
+/// is within a few ulp of 1/sqrt(x) (the equivalence tests bound the consequence).
+inline B rsqrt_nr(B x) {
+  B y;
+#if defined(JETSPH_SIMD_ARCH_AVX512BW)
+#if defined(JETSPH_REAL_FLOAT)
+  y = B(_mm512_rsqrt14_ps(x));
+  constexpr int steps = 1;
+#else
+  y = B(_mm512_rsqrt14_pd(x));
+  constexpr int steps = 2;
+#endif
+#elif defined(JETSPH_SIMD_ARCH_AVX2)
+#if defined(JETSPH_REAL_FLOAT)
+  y = B(_mm256_rsqrt_ps(x));
+  constexpr int steps = 1;
+#else
+  y = B(_mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(x))));
+  constexpr int steps = 3;
+#endif
+#else
+#if defined(JETSPH_REAL_FLOAT)
+  y = B(_mm_rsqrt_ps(x));
+  constexpr int steps = 1;
+#else
+  y = B(_mm_cvtps_pd(_mm_rsqrt_ps(_mm_cvtpd_ps(x))));
+  constexpr int steps = 3;
+#endif
+#endif
+  const B hx = B(Real(0.5)) * x;
+  for (int s = 0; s < steps; ++s) y = y * (B(Real(1.5)) - hx * y * y);
+  return y;
+}
+
+/// max(r², smallest normal): r² · rsqrt_nr(floor_r2(r²)) is then 0, not NaN, at r² = 0 (coincident
+/// particles, which the references treat as r = 0), and exact to rounding elsewhere.
+inline B floor_r2(B r2) { return xsimd::max(r2, B(std::numeric_limits<Real>::min())); }
+
+/// Fields off .. off+3 of the records rec[idx[l] * stride + ...], l = 0 .. W−1, transposed into
+/// four registers (lane l = record idx[l]). `off` and `stride` are multiples of 4, the record array
+/// is 64-byte aligned, so each 4-field group is one aligned 4·sizeof(Real)-byte load.
+inline void load4(const Real* __restrict rec, int stride, const Index* __restrict idx, int off, B& f0,
+                  B& f1, B& f2, B& f3) {
+  auto at = [&](int l) { return rec + std::size_t(idx[l]) * std::size_t(stride) + std::size_t(off); };
+#if defined(JETSPH_SIMD_ARCH_AVX512BW) && !defined(JETSPH_REAL_FLOAT)
+  // 8 records × (x y z m): pairs of 256-bit loads into 512-bit rows, then unpack + permute.
+  const __m512d t0 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(at(0))), _mm256_load_pd(at(4)), 1);
+  const __m512d t1 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(at(1))), _mm256_load_pd(at(5)), 1);
+  const __m512d t2 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(at(2))), _mm256_load_pd(at(6)), 1);
+  const __m512d t3 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(at(3))), _mm256_load_pd(at(7)), 1);
+  const __m512d u0 = _mm512_unpacklo_pd(t0, t1);  // a0 a1 c0 c1 | a4 a5 c4 c5
+  const __m512d u1 = _mm512_unpackhi_pd(t0, t1);  // b0 b1 d0 d1 | b4 b5 d4 d5
+  const __m512d u2 = _mm512_unpacklo_pd(t2, t3);  // a2 a3 c2 c3 | a6 a7 c6 c7
+  const __m512d u3 = _mm512_unpackhi_pd(t2, t3);
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  f0 = B(_mm512_permutex2var_pd(u0, lo, u2));
+  f2 = B(_mm512_permutex2var_pd(u0, hi, u2));
+  f1 = B(_mm512_permutex2var_pd(u1, lo, u3));
+  f3 = B(_mm512_permutex2var_pd(u1, hi, u3));
+#elif defined(JETSPH_SIMD_ARCH_AVX512BW)
+  // 16 records × 16 B: four 128-bit rows per 512-bit register, unpack in each 128-bit lane.
+  auto row = [&](int l) {
+    __m512 t = _mm512_castps128_ps512(_mm_load_ps(at(l)));
+    t = _mm512_insertf32x4(t, _mm_load_ps(at(l + 4)), 1);
+    t = _mm512_insertf32x4(t, _mm_load_ps(at(l + 8)), 2);
+    return _mm512_insertf32x4(t, _mm_load_ps(at(l + 12)), 3);
+  };
+  const __m512 t0 = row(0), t1 = row(1), t2 = row(2), t3 = row(3);
+  const __m512d u0 = _mm512_castps_pd(_mm512_unpacklo_ps(t0, t1));  // a0 a1 b0 b1 per 128-bit lane
+  const __m512d u1 = _mm512_castps_pd(_mm512_unpackhi_ps(t0, t1));  // c0 c1 d0 d1
+  const __m512d u2 = _mm512_castps_pd(_mm512_unpacklo_ps(t2, t3));  // a2 a3 b2 b3
+  const __m512d u3 = _mm512_castps_pd(_mm512_unpackhi_ps(t2, t3));
+  f0 = B(_mm512_castpd_ps(_mm512_unpacklo_pd(u0, u2)));
+  f1 = B(_mm512_castpd_ps(_mm512_unpackhi_pd(u0, u2)));
+  f2 = B(_mm512_castpd_ps(_mm512_unpacklo_pd(u1, u3)));
+  f3 = B(_mm512_castpd_ps(_mm512_unpackhi_pd(u1, u3)));
+#elif defined(JETSPH_SIMD_ARCH_AVX2) && !defined(JETSPH_REAL_FLOAT)
+  const __m256d r0 = _mm256_load_pd(at(0)), r1 = _mm256_load_pd(at(1)), r2 = _mm256_load_pd(at(2)),
+                r3 = _mm256_load_pd(at(3));
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  f0 = B(_mm256_permute2f128_pd(t0, t2, 0x20));
+  f2 = B(_mm256_permute2f128_pd(t0, t2, 0x31));
+  f1 = B(_mm256_permute2f128_pd(t1, t3, 0x20));
+  f3 = B(_mm256_permute2f128_pd(t1, t3, 0x31));
+#elif defined(JETSPH_SIMD_ARCH_AVX2)
+  auto row = [&](int l) {
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(at(l))), _mm_load_ps(at(l + 4)), 1);
+  };
+  const __m256 t0 = row(0), t1 = row(1), t2 = row(2), t3 = row(3);
+  const __m256d u0 = _mm256_castps_pd(_mm256_unpacklo_ps(t0, t1));
+  const __m256d u1 = _mm256_castps_pd(_mm256_unpackhi_ps(t0, t1));
+  const __m256d u2 = _mm256_castps_pd(_mm256_unpacklo_ps(t2, t3));
+  const __m256d u3 = _mm256_castps_pd(_mm256_unpackhi_ps(t2, t3));
+  f0 = B(_mm256_castpd_ps(_mm256_unpacklo_pd(u0, u2)));
+  f1 = B(_mm256_castpd_ps(_mm256_unpackhi_pd(u0, u2)));
+  f2 = B(_mm256_castpd_ps(_mm256_unpacklo_pd(u1, u3)));
+  f3 = B(_mm256_castpd_ps(_mm256_unpackhi_pd(u1, u3)));
+#elif !defined(JETSPH_REAL_FLOAT)
+  const __m128d a0 = _mm_load_pd(at(0)), a1 = _mm_load_pd(at(0) + 2);
+  const __m128d b0 = _mm_load_pd(at(1)), b1 = _mm_load_pd(at(1) + 2);
+  f0 = B(_mm_unpacklo_pd(a0, b0));
+  f1 = B(_mm_unpackhi_pd(a0, b0));
+  f2 = B(_mm_unpacklo_pd(a1, b1));
+  f3 = B(_mm_unpackhi_pd(a1, b1));
+#else
+  __m128 r0 = _mm_load_ps(at(0)), r1 = _mm_load_ps(at(1)), r2 = _mm_load_ps(at(2)), r3 = _mm_load_ps(at(3));
+  _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+  f0 = B(r0), f1 = B(r1), f2 = B(r2), f3 = B(r3);
+#endif
+}
+
+/// Sum of the lanes.
+inline Real hsum(const B& v) { return xsimd::hadd(v); }
+
+/// Lane values as an array (per-row reductions that are not sums).
+struct Lanes {
+  alignas(64) Real v[W];
+  explicit Lanes(const B& b) { b.store_aligned(v); }
+};
+
+/// Length of the particle arrays the list may index (PairListView::n_index, or a scan).
+inline Index index_count(const PairListView& list) {
+  if (list.n_index > 0) return list.n_index;
+  Index mx = list.n_rows;
+  const Index n = list.offsets[list.n_rows];
+  for (Index k = 0; k < n; ++k) mx = std::max(mx, list.neighbours[k] + 1);
+  return mx;
+}
+
+/// Rows must be whole registers: the neighbour search pads to kernels::simd_lane.
+inline void require_lanes(const PairListView& list, const char* stage) {
+  if (list.lane % W != 0)
+    throw std::invalid_argument(std::string(stage) + " (SIMD): list rows are padded to " +
+                                std::to_string(list.lane) + ", not a multiple of the " +
+                                std::to_string(W) + " lanes of this architecture");
+}
+
+/// Packed j-records of one stage, kept between calls (a stage is not re-entrant; the simulation
+/// runs one at a time). A raw 64-byte aligned block rather than a std::vector, so that no
+/// std::vector member compiled with this architecture's flags is shared with other objects.
+class RecordBuffer {
+ public:
+  RecordBuffer() = default;
+  RecordBuffer(const RecordBuffer&) = delete;
+  RecordBuffer& operator=(const RecordBuffer&) = delete;
+  ~RecordBuffer() { release(); }
+  Real* get(Index n_index, int stride) {
+    const std::size_t need = std::size_t(n_index) * std::size_t(stride);
+    if (need > size_) {
+      release();
+      p_ = static_cast<Real*>(::operator new(need * sizeof(Real), std::align_val_t{simd_alignment}));
+      size_ = need;
+    }
+    return p_;
+  }
+
+ private:
+  void release() {
+    if (p_) ::operator delete(p_, std::align_val_t{simd_alignment});
+    p_ = nullptr;
+    size_ = 0;
+  }
+  Real* p_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+}  // namespace jetsph::kernels::JETSPH_SIMD_NS
+
+namespace jetsph::kernels::JETSPH_SIMD_NS {
+
+/// One field of W records (lane l = record idx[l]) by scalar loads and inserts: for a field that
+/// does not fill a 4-group (cheaper than a transpose of a group for one useful field).
+template <std::size_t... L>
+inline B load1_impl(const Real* __restrict rec, int stride, const Index* __restrict idx, int off,
+                    std::index_sequence<L...>) {
+  return B{rec[std::size_t(idx[L]) * std::size_t(stride) + std::size_t(off)]...};
+}
+inline B load1(const Real* __restrict rec, int stride, const Index* __restrict idx, int off) {
+  return load1_impl(rec, stride, idx, off, std::make_index_sequence<std::size_t(W)>{});
+}
+
+/// Kernel W(r), W′(r) on registers for a fixed h (the scalar Kernel<K> with batch arithmetic).
+template <KernelKind K>
+struct BKernel {
+  B inv_h, w_scale, dw_scale;
+  explicit BKernel(double h)
+      : inv_h(Real(1.0 / h)), w_scale(Real(1.0 / (h * h * h))), dw_scale(Real(1.0 / (h * h * h * h))) {}
+  B W(B r) const { return w_scale * KernelShape<K>::w(r * inv_h); }
+  B dW(B r) const { return dw_scale * KernelShape<K>::dw(r * inv_h); }
+};
+
+}  // namespace jetsph::kernels::JETSPH_SIMD_NS

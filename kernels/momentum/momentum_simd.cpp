@@ -1,0 +1,77 @@
+/// @file momentum_simd.cpp
+/// xsimd version of MomentumStage (E26–E27), compiled once per SIMD architecture (simd_impl.hpp).
+/// j-record, 12 Reals (96 B in double): (x, y, z, V²) (u_x, u_y, u_z, ρ) (p, 0, 0, 0), with
+/// V_j² = (m_j/ρ_j)² formed once per particle instead of once per pair. The dummy (and any
+/// particle with ρ <= 0) gets V² = 0, ρ = 1, p = 0 so that masked lanes stay finite.
+/// Same contract as momentum_ref: pairs with r >= R_c or r = 0 are skipped, non-fluid rows get 0.
+#include "kernels/common/simd_impl.hpp"
+#include "kernels/momentum/momentum.hpp"
+
+namespace jetsph::kernels::JETSPH_SIMD_NS {
+namespace {
+
+constexpr int stride = 12;
+RecordBuffer records;
+
+template <KernelKind K>
+void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairListView& list,
+         const MomentumStage::Params& p) {
+  const Index n_index = index_count(list);
+  Real* rec = records.get(n_index, stride);
+#pragma omp parallel for schedule(static)
+  for (Index j = 0; j < n_index; ++j) {
+    Real* r = rec + std::size_t(j) * stride;
+    const bool ok = in.rho[j] > 0;
+    const Real V = ok ? in.m[j] / in.rho[j] : Real(0);
+    r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = V * V;
+    r[4] = in.ux[j], r[5] = in.uy[j], r[6] = in.uz[j], r[7] = ok ? in.rho[j] : Real(1);
+    r[8] = ok ? in.p[j] : Real(0), r[9] = 0, r[10] = 0, r[11] = 0;
+  }
+  const BKernel<K> ker(p.h);
+  const double rc = support_in_h * p.h;
+  const B rc2(Real(rc * rc)), zero(Real(0)), mu(Real(p.mu));
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    if (in.kind[i] != static_cast<std::int32_t>(Kind::fluid)) {
+      out.ax[i] = out.ay[i] = out.az[i] = Real(0);
+      continue;
+    }
+    const Real Vi = in.m[i] / in.rho[i];
+    const B xi(in.x[i]), yi(in.y[i]), zi(in.z[i]), vxi(in.vx[i]), vyi(in.vy[i]), vzi(in.vz[i]);
+    const B rho_i(in.rho[i]), p_i(in.p[i]), Vi2(Vi * Vi);
+    B ax = zero, ay = zero, az = zero;
+    const Index* idx = list.neighbours;
+    for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      B xj, yj, zj, Vj2, uxj, uyj, uzj, rho_j;
+      load4(rec, stride, idx + k, 0, xj, yj, zj, Vj2);
+      load4(rec, stride, idx + k, 4, uxj, uyj, uzj, rho_j);
+      const B p_j = load1(rec, stride, idx + k, 8);
+      const B dx = xi - xj, dy = yi - yj, dz = zi - zj;
+      const B r2 = dx * dx + dy * dy + dz * dz;
+      const BB inside = (r2 < rc2) & (r2 > zero);
+      const B rinv = rsqrt_nr(floor_r2(r2));
+      const B dWr = ker.dW(r2 * rinv) * rinv;                       // W′(r)/r <= 0
+      const B p_ij = (rho_i * p_j + rho_j * p_i) / (rho_i + rho_j);  // E27
+      const B vol = xsimd::select(inside, Vi2 + Vj2, zero);         // V_i² + V_j², 0 outside
+      const B fp = -p_ij * dWr;                                      // −p̃ ∇W_ij = fp r_ij
+      const B fv = mu * dWr;                                         // μ W′/r (E26, D2)
+      ax += vol * (fp * dx + fv * (vxi - uxj));
+      ay += vol * (fp * dy + fv * (vyi - uyj));
+      az += vol * (fp * dz + fv * (vzi - uzj));
+    }
+    const Real inv_m = Real(1) / in.m[i];
+    out.ax[i] = hsum(ax) * inv_m;
+    out.ay[i] = hsum(ay) * inv_m;
+    out.az[i] = hsum(az) * inv_m;
+  }
+}
+
+}  // namespace
+
+void momentum(const MomentumStage::In& in, const MomentumStage::Out& out, const PairListView& list,
+              const MomentumStage::Params& p) {
+  require_lanes(list, "momentum");
+  with_kernel(p.kernel, [&]<KernelKind K>() { run<K>(in, out, list, p); });
+}
+
+}  // namespace jetsph::kernels::JETSPH_SIMD_NS

@@ -1,0 +1,208 @@
+/// @file test_simd_equivalence.cpp
+/// Every SIMD stage (`<stage>_simd`) against its scalar reference (`<stage>_ref`), for every
+/// architecture compiled in that this CPU runs (kernels::available_archs(); `scalar` is the
+/// reference itself and is checked too, as the fallback path). The body mixes the edge cases of
+/// issue 7: rows of 0, 1, lane−1 and lane+1 neighbours (isolated clusters), pairs at exactly the
+/// support radius and just inside it, a liquid sphere with surface and bulk particles, wall and
+/// buffer neighbours, and positions jittered off the lattice.
+///
+/// Tolerance: |simd − ref| <= tol · max_i |ref_i| per output field, with
+///   double: tol = 1e-12. The SIMD path differs from the reference only by round-off: 1/r from
+///     rsqrt14 + 2 Newton steps (or rsqrt + 3 steps) is within ~2 ulp of 1/sqrt, r = r²·(1/r)
+///     adds 1 ulp, and the row is summed in W lane-wise partial sums instead of one sequential
+///     sum. With ≤ ~150 terms per row each at most ~10× the largest result (pressure terms cancel
+///     in the bulk), the bound is ~150 · 2.2e-16 · 10 · (a few ulp) ≈ 1e-13; 1e-12 leaves margin.
+///   float: tol = 2e-4. The reference accumulates in double from the float inputs, the SIMD path
+///     rounds every operation to float (ε = 1.2e-7; rsqrt + 1 Newton step ≈ 2 ulp): the same
+///     count gives ~150 · 1.2e-7 · 10 ≈ 2e-4 in the worst case (observed ~1e-5).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "kernels/common/simd.hpp"
+#include "kernels/density/density_sum.hpp"
+#include "kernels/momentum/momentum.hpp"
+#include "tests/kernels/pair_fixture.hpp"
+
+namespace jetsph {
+namespace {
+
+using kernels::SimdArch;
+constexpr double tol = std::is_same_v<Real, float> ? 2e-4 : 1e-12;
+constexpr double skin = 0.4;  // list radius 3h + skin (h = 1): the stages must skip r >= 3h
+
+/// The mixed edge-case body of the file comment, with per-particle fields for every stage.
+struct Body {
+  test::LatticeBody b;
+  std::vector<Real> vx, vy, vz, ux, uy, uz, rho, p, bx, by, bz;
+  std::vector<Index> cluster_centre;  // rows with 0, 1, W−1, W+1 neighbours (W = simd_lane)
+};
+
+Body mixed_body() {
+  Body o;
+  auto& b = o.b;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> jit(-0.15, 0.15), u(-1, 1);
+  // Liquid sphere R = 4 (surface and bulk), jittered, with a 2-layer wall slab below it and a
+  // buffer layer on one side; walls and buffer are neighbours of the lower/side liquid.
+  for (int i = -5; i <= 5; ++i)
+    for (int j = -5; j <= 5; ++j)
+      for (int k = -5; k <= 5; ++k) {
+        if (i * i + j * j + k * k < 16) b.add(i + jit(rng), j + jit(rng), k + jit(rng));
+      }
+  for (int i = -5; i <= 5; ++i)
+    for (int j = -5; j <= 5; ++j)
+      for (int k = -6; k >= -7; --k) b.add(i, j, k, Kind::wall);
+  for (int j = -3; j <= 3; ++j)
+    for (int k = -3; k <= 3; ++k) b.add(5, j, k, Kind::buffer);
+  // Isolated clusters far apart: a centre with n satellites inside 1.2 h (all mutual
+  // neighbours), so the centre's row has n entries: n = 0, 1, W−1, W+1.
+  const int W = kernels::simd_lane;
+  double cx = 40;
+  for (int n : {0, 1, W - 1, W + 1}) {
+    o.cluster_centre.push_back(Index(b.x.size()));
+    b.add(cx, 0, 0);
+    for (int s = 0; s < n; ++s) {
+      const double a = 2 * M_PI * s / std::max(n, 1);
+      b.add(cx + 1.1 * std::cos(a), 1.1 * std::sin(a), 0.3 * u(rng));
+    }
+    cx += 20;
+  }
+  // Pairs at exactly R_c = 3h (W = 0, skipped) and just inside; exact in float and double.
+  b.add(200, 0, 0);
+  b.add(203, 0, 0);
+  b.add(200, 10, 0);
+  b.add(200, 10, 2.9990234375);  // 3 − 2^-10
+  b.finish();
+  const std::size_t n = b.x.size();
+  auto fill = [&](std::vector<Real>& v, double lo, double hi) {
+    std::uniform_real_distribution<double> d(lo, hi);
+    v.resize(n);
+    for (auto& x : v) x = Real(d(rng));
+  };
+  fill(o.vx, -1, 1), fill(o.vy, -1, 1), fill(o.vz, -1, 1);
+  fill(o.ux, -1, 1), fill(o.uy, -1, 1), fill(o.uz, -1, 1);
+  fill(o.rho, 980, 1020), fill(o.p, -2e3, 5e3);
+  fill(o.bx, -1, 1), fill(o.by, -1, 1), fill(o.bz, -20, 0);
+  for (Index i = 0; i < b.n; ++i)  // u = v except on walls (E30 mirrored velocity)
+    if (b.kind[i] != static_cast<std::int32_t>(Kind::wall)) o.ux[i] = o.vx[i], o.uy[i] = o.vy[i], o.uz[i] = o.vz[i];
+  // The dummy as a ParticleStore writes it: zero fields, unit density.
+  o.rho[b.n] = 1, o.p[b.n] = 0;
+  return o;
+}
+
+const Body& body() {
+  static const Body o = mixed_body();
+  return o;
+}
+const test::BruteList& list() {
+  static const test::BruteList l = test::brute_force_list(body().b, 3 * body().b.h + skin, kernels::simd_lane);
+  return l;
+}
+
+/// max|a − b| <= tol · max|ref| (and both finite).
+template <class T>
+void expect_close(const std::vector<T>& ref, const std::vector<T>& got, Index n, const std::string& what) {
+  double scale = 0, err = 0;
+  for (Index i = 0; i < n; ++i) {
+    ASSERT_TRUE(std::isfinite(double(got[i]))) << what << " row " << i;
+    scale = std::max(scale, std::abs(double(ref[i])));
+  }
+  Index worst = 0;
+  for (Index i = 0; i < n; ++i) {
+    const double e = std::abs(double(ref[i]) - double(got[i]));
+    if (e > err) err = e, worst = i;
+  }
+  EXPECT_LE(err, tol * std::max(scale, 1e-300)) << what << ": worst row " << worst << " ref " << ref[worst]
+                                                << " simd " << got[worst] << " (max|ref| " << scale << ")";
+}
+
+class SimdEquivalence : public ::testing::TestWithParam<SimdArch> {};
+
+TEST(SimdArchs, ListsArePaddedToTheWidestRegister) {
+  // The neighbour search pads to simd_lane; every compiled architecture must divide it.
+  for (SimdArch a : kernels::compiled_archs()) EXPECT_EQ(kernels::simd_lane % kernels::arch_lanes(a), 0) << kernels::arch_name(a);
+  EXPECT_TRUE(kernels::arch_available(SimdArch::scalar));
+  EXPECT_EQ(kernels::best_arch(), kernels::available_archs().back());
+}
+
+TEST(SimdArchs, EdgeCaseRowsHaveTheIntendedLengths) {
+  const auto& o = body();
+  const auto& l = list();
+  const int W = kernels::simd_lane;
+  const int want[4] = {0, 1, W - 1, W + 1};
+  for (int c = 0; c < 4; ++c) {
+    const Index i = o.cluster_centre[c];
+    Index real = 0;
+    for (Index k = l.offsets[i]; k < l.offsets[i + 1]; ++k) real += l.neighbours[k] != o.b.n;
+    EXPECT_EQ(real, want[c]);
+    EXPECT_EQ((l.offsets[i + 1] - l.offsets[i]) % W, 0);
+  }
+}
+
+TEST_P(SimdEquivalence, DensitySum) {
+  const auto& o = body();
+  const auto& b = o.b;
+  for (auto kernel : {kernels::KernelKind::cubic_spike, kernels::KernelKind::quintic, kernels::KernelKind::wendland_c2}) {
+    std::vector<Real> ref(b.x.size(), -1), got(b.x.size(), -2);
+    const kernels::DensitySumStage::In in{b.x.data(), b.y.data(), b.z.data(), b.kind.data()};
+    kernels::density_sum_ref(in, {ref.data()}, list().view(), {kernel, b.h});
+    kernels::density_sum_simd(in, {got.data()}, list().view(), {kernel, b.h}, GetParam());
+    expect_close(ref, got, b.n, std::string("wsum ") + std::string(kernels::kernel_name(kernel)));
+    // The exact-support pair: only the self term (the partner sits at r = 3h, W = 0).
+    const Index lone = b.n - 4;
+    EXPECT_EQ(got[lone], ref[lone]);
+  }
+}
+
+TEST_P(SimdEquivalence, Momentum) {
+  const auto& o = body();
+  const auto& b = o.b;
+  const std::size_t n = b.x.size();
+  for (auto kernel : {kernels::KernelKind::cubic_spike, kernels::KernelKind::wendland_c2}) {
+    std::vector<Real> rx(n), ry(n), rz(n), gx(n, 7), gy(n, 7), gz(n, 7);
+    const kernels::MomentumStage::In in{b.x.data(), b.y.data(), b.z.data(), o.vx.data(), o.vy.data(), o.vz.data(),
+                                        o.ux.data(), o.uy.data(), o.uz.data(), b.m.data(), o.rho.data(), o.p.data(),
+                                        b.kind.data()};
+    const kernels::MomentumStage::Params prm{kernel, b.h, 1e-3};
+    kernels::momentum_ref(in, {rx.data(), ry.data(), rz.data()}, list().view(), prm);
+    kernels::momentum_simd(in, {gx.data(), gy.data(), gz.data()}, list().view(), prm, GetParam());
+    expect_close(rx, gx, b.n, "ax");
+    expect_close(ry, gy, b.n, "ay");
+    expect_close(rz, gz, b.n, "az");
+    for (Index i = 0; i < b.n; ++i) {
+      if (b.kind[i] != 0) ASSERT_EQ(gx[i], 0) << "non-fluid rows get a = 0";
+    }
+  }
+}
+
+TEST(SimdFront, BackendChoosesThePath) {
+  const auto& o = body();
+  const auto& b = o.b;
+  std::vector<Real> ref(b.x.size()), a(b.x.size()), c(b.x.size());
+  const kernels::DensitySumStage::In in{b.x.data(), b.y.data(), b.z.data(), b.kind.data()};
+  kernels::density_sum_ref(in, {ref.data()}, list().view(), {kernels::KernelKind::cubic_spike, b.h});
+  kernels::density_sum(in, {a.data()}, list().view(), {kernels::KernelKind::cubic_spike, b.h}, kernels::Backend::ref);
+  kernels::density_sum(in, {c.data()}, list().view(), {kernels::KernelKind::cubic_spike, b.h}, kernels::Backend::simd);
+  EXPECT_EQ(a, ref);  // the reference path is the reference, bit for bit
+  expect_close(ref, c, b.n, "front simd");
+  // A list padded to fewer lanes than the register is refused, not read past its rows.
+  if (kernels::best_arch() != SimdArch::scalar) {
+    const auto l1 = test::brute_force_list(b, 3 * b.h + skin, 1);
+    EXPECT_THROW(kernels::density_sum_simd(in, {c.data()}, l1.view(), {kernels::KernelKind::cubic_spike, b.h}),
+                 std::invalid_argument);
+  }
+}
+
+std::string arch_label(const ::testing::TestParamInfo<SimdArch>& info) {
+  return std::string(kernels::arch_name(info.param));
+}
+INSTANTIATE_TEST_SUITE_P(Archs, SimdEquivalence, ::testing::ValuesIn(kernels::available_archs()), arch_label);
+
+}  // namespace
+}  // namespace jetsph
