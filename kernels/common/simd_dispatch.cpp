@@ -11,11 +11,18 @@
 
 #include "kernels/density/density_sum.hpp"
 #include "kernels/momentum/momentum.hpp"
+#include "kernels/surface/surface.hpp"
+#include "kernels/walls/wall_extrapolation.hpp"
 
 // Stages with a SIMD version: X(function name, stage struct).
 #define JETSPH_SIMD_STAGES(X) \
   X(density_sum, DensitySumStage) \
-  X(momentum, MomentumStage)
+  X(momentum, MomentumStage) \
+  X(wall_extrapolation, WallExtrapolationStage) \
+  X(colour_matrix, ColourMatrixStage) \
+  X(colour_gradient, ColourGradientStage) \
+  X(curvature, CurvatureStage) \
+  X(curvature_extension, CurvatureExtensionStage)
 
 namespace jetsph::kernels {
 
@@ -131,5 +138,10 @@ namespace {
     return fn##_simd(in, out, list, p, SimdArch::best);                                            \
   }
 JETSPH_SIMD_STAGES(JETSPH_DEFINE_STAGE)
+
+void surface_force(const SurfaceForceStage::In& in, const SurfaceForceStage::Out& out, const PairListView& list,
+                   const SurfaceForceStage::Params& p, Backend) {
+  surface_force_ref(in, out, list, p);
+}
 
 }  // namespace jetsph::kernels

@@ -30,6 +30,7 @@
 
 #include "core/pair_list.hpp"
 #include "core/real.hpp"
+#include "kernels/common/simd.hpp"
 #include "kernels/common/smoothing_kernel.hpp"
 
 namespace jetsph::kernels {
@@ -82,6 +83,13 @@ struct ColourMatrixStage {
 };
 void colour_matrix_ref(const ColourMatrixStage::In&, const ColourMatrixStage::Out&,
                        const PairListView&, const ColourMatrixStage::Params&);
+/// SIMD version (simd.hpp): `arch` one of compiled_archs() this CPU runs; best = the widest.
+/// The list's rows must be padded to a multiple of the architecture's lanes (simd_lane does).
+void colour_matrix_simd(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out, const PairListView& list,
+                const ColourMatrixStage::Params& p, SimdArch arch = SimdArch::best);
+/// Front function: the SIMD version (default) or the reference.
+void colour_matrix(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out, const PairListView& list,
+          const ColourMatrixStage::Params& p, Backend backend = Backend::simd);
 
 // ------------------------------------------------------------------------------------------------
 /// Pass B (physics.md §4 E20–E22, E16; §8 step 4).
@@ -128,6 +136,13 @@ struct ColourGradientStage {
 };
 void colour_gradient_ref(const ColourGradientStage::In&, const ColourGradientStage::Out&,
                          const PairListView&, const ColourGradientStage::Params&);
+/// SIMD version (simd.hpp): `arch` one of compiled_archs() this CPU runs; best = the widest.
+/// The list's rows must be padded to a multiple of the architecture's lanes (simd_lane does).
+void colour_gradient_simd(const ColourGradientStage::In& in, const ColourGradientStage::Out& out, const PairListView& list,
+                const ColourGradientStage::Params& p, SimdArch arch = SimdArch::best);
+/// Front function: the SIMD version (default) or the reference.
+void colour_gradient(const ColourGradientStage::In& in, const ColourGradientStage::Out& out, const PairListView& list,
+          const ColourGradientStage::Params& p, Backend backend = Backend::simd);
 
 // ------------------------------------------------------------------------------------------------
 /// Pass C1 (physics.md §4 E23, D6; §8 step 5).
@@ -163,6 +178,13 @@ struct CurvatureStage {
 };
 void curvature_ref(const CurvatureStage::In&, const CurvatureStage::Out&, const PairListView&,
                    const CurvatureStage::Params&);
+/// SIMD version (simd.hpp): `arch` one of compiled_archs() this CPU runs; best = the widest.
+/// The list's rows must be padded to a multiple of the architecture's lanes (simd_lane does).
+void curvature_simd(const CurvatureStage::In& in, const CurvatureStage::Out& out, const PairListView& list,
+                const CurvatureStage::Params& p, SimdArch arch = SimdArch::best);
+/// Front function: the SIMD version (default) or the reference.
+void curvature(const CurvatureStage::In& in, const CurvatureStage::Out& out, const PairListView& list,
+          const CurvatureStage::Params& p, Backend backend = Backend::simd);
 
 // ------------------------------------------------------------------------------------------------
 /// Pass C2 (physics.md §4 E24, E21 force set; §8 step 5).
@@ -204,6 +226,13 @@ struct CurvatureExtensionStage {
 void curvature_extension_ref(const CurvatureExtensionStage::In&,
                              const CurvatureExtensionStage::Out&, const PairListView&,
                              const CurvatureExtensionStage::Params&);
+/// SIMD version (simd.hpp): `arch` one of compiled_archs() this CPU runs; best = the widest.
+/// The list's rows must be padded to a multiple of the architecture's lanes (simd_lane does).
+void curvature_extension_simd(const CurvatureExtensionStage::In& in, const CurvatureExtensionStage::Out& out, const PairListView& list,
+                const CurvatureExtensionStage::Params& p, SimdArch arch = SimdArch::best);
+/// Front function: the SIMD version (default) or the reference.
+void curvature_extension(const CurvatureExtensionStage::In& in, const CurvatureExtensionStage::Out& out, const PairListView& list,
+          const CurvatureExtensionStage::Params& p, Backend backend = Backend::simd);
 
 // ------------------------------------------------------------------------------------------------
 /// Surface-tension acceleration (physics.md §4 E25, the CSF term of E26; §8 step 8).
@@ -235,5 +264,9 @@ struct SurfaceForceStage {
 };
 void surface_force_ref(const SurfaceForceStage::In&, const SurfaceForceStage::Out&,
                        const PairListView&, const SurfaceForceStage::Params&);
+/// Front function for the simulation's call site: per particle, no pair loop, so both backends run
+/// the reference (it is O(N) and vectorised by the compiler).
+void surface_force(const SurfaceForceStage::In& in, const SurfaceForceStage::Out& out, const PairListView& list,
+                   const SurfaceForceStage::Params& p, Backend backend = Backend::simd);
 
 }  // namespace jetsph::kernels

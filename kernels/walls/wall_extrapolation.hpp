@@ -11,6 +11,7 @@
 
 #include "core/pair_list.hpp"
 #include "core/real.hpp"
+#include "kernels/common/simd.hpp"
 #include "kernels/common/smoothing_kernel.hpp"
 
 namespace jetsph::kernels {
@@ -39,5 +40,12 @@ struct WallExtrapolationStage {
 
 void wall_extrapolation_ref(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out& out,
                             const PairListView& list, const WallExtrapolationStage::Params& p);
+/// SIMD version (simd.hpp): `arch` one of compiled_archs() this CPU runs; best = the widest.
+/// The list's rows must be padded to a multiple of the architecture's lanes (simd_lane does).
+void wall_extrapolation_simd(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out& out, const PairListView& list,
+                const WallExtrapolationStage::Params& p, SimdArch arch = SimdArch::best);
+/// Front function: the SIMD version (default) or the reference.
+void wall_extrapolation(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out& out, const PairListView& list,
+          const WallExtrapolationStage::Params& p, Backend backend = Backend::simd);
 
 }  // namespace jetsph::kernels

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <random>
 #include <string>
 #include <vector>
@@ -27,6 +28,8 @@
 #include "kernels/common/simd.hpp"
 #include "kernels/density/density_sum.hpp"
 #include "kernels/momentum/momentum.hpp"
+#include "kernels/surface/surface.hpp"
+#include "kernels/walls/wall_extrapolation.hpp"
 #include "tests/kernels/pair_fixture.hpp"
 
 namespace jetsph {
@@ -176,10 +179,132 @@ TEST_P(SimdEquivalence, Momentum) {
     expect_close(ry, gy, b.n, "ay");
     expect_close(rz, gz, b.n, "az");
     for (Index i = 0; i < b.n; ++i) {
-      if (b.kind[i] != 0) ASSERT_EQ(gx[i], 0) << "non-fluid rows get a = 0";
+      if (b.kind[i] != 0) {
+        ASSERT_EQ(gx[i], 0) << "non-fluid rows get a = 0";
+      }
     }
   }
 }
+
+TEST_P(SimdEquivalence, WallExtrapolation) {
+  const auto& o = body();
+  const auto& b = o.b;
+  const std::size_t n = b.x.size();
+  for (auto kernel : {kernels::KernelKind::cubic_spike, kernels::KernelKind::quintic}) {
+    // out.p aliases in.p in the simulation: do the same (fluid rows must stay untouched).
+    std::vector<Real> pr = o.p, pg = o.p, vr(3 * n, 0), vg(3 * n, 0);
+    std::vector<std::int32_t> nr(n, -1), ng(n, -1);
+    auto in = [&](std::vector<Real>& p) {
+      return kernels::WallExtrapolationStage::In{b.x.data(), b.y.data(), b.z.data(), o.vx.data(), o.vy.data(),
+                                                 o.vz.data(), o.bx.data(), o.by.data(), o.bz.data(), o.rho.data(),
+                                                 p.data(), b.kind.data()};
+    };
+    kernels::wall_extrapolation_ref(in(pr), {pr.data(), vr.data(), vr.data() + n, vr.data() + 2 * n, nr.data()},
+                                    list().view(), {kernel, b.h});
+    kernels::wall_extrapolation_simd(in(pg), {pg.data(), vg.data(), vg.data() + n, vg.data() + 2 * n, ng.data()},
+                                     list().view(), {kernel, b.h}, GetParam());
+    expect_close(pr, pg, b.n, "p_w");
+    for (int c = 0; c < 3; ++c) {
+      std::vector<Real> a(vr.begin() + c * n, vr.begin() + (c + 1) * n), g(vg.begin() + c * n, vg.begin() + (c + 1) * n);
+      expect_close(a, g, b.n, "v~_w");
+    }
+    EXPECT_EQ(nr, ng);
+    Index walls_with_fluid = 0;
+    for (Index i = 0; i < b.n; ++i) {
+      walls_with_fluid += b.kind[i] != 0 && nr[i] > 0;
+      if (b.kind[i] == 0) {
+        ASSERT_EQ(pg[i], o.p[i]) << "fluid row written";
+      }
+    }
+    EXPECT_GT(walls_with_fluid, 50);  // the wall slab and the buffer do see the liquid
+  }
+}
+
+/// Outputs of passes A–C1–C2 of one path; inputs of each pass come from the reference chain so that
+/// every stage is compared on identical inputs.
+struct Surf {
+  std::size_t n;
+  std::vector<Real> c, lxx, lxy, lxz, lyy, lyz, lzz, det, gx, gy, gz, delta, nx, ny, nz, d, kappa, kappaF;
+  std::vector<std::int32_t> surf;
+  std::vector<Index> nearest;
+  explicit Surf(std::size_t n_)
+      : n(n_), c(n, 1), lxx(n, 1), lxy(n, 0), lxz(n, 0), lyy(n, 1), lyz(n, 0), lzz(n, 1), det(n, 1), gx(n, 0),
+        gy(n, 0), gz(n, 0), delta(n, 0), nx(n, 0), ny(n, 0), nz(n, 0), d(n, 0), kappa(n, 0), kappaF(n, 0),
+        surf(n, 0), nearest(n, -1) {}
+};
+
+struct Switches {
+  kernels::KernelKind kernel = kernels::KernelKind::cubic_spike;
+  bool cover_vector = false, literal_normal = false, band = true;
+};
+
+void surface_chain(SimdArch arch, Switches sw) {
+  const auto& o = body();
+  const auto& b = o.b;
+  const std::size_t n = b.x.size();
+  const auto l = list().view();
+  Surf R(n), S(n);
+  // Pass A.
+  kernels::ColourMatrixStage::Params pa;
+  pa.kernel = sw.kernel, pa.h = b.h, pa.rho0 = b.rho0, pa.dx = b.dx, pa.cover_vector = sw.cover_vector;
+  const kernels::ColourMatrixStage::In ia{b.x.data(), b.y.data(), b.z.data(), b.m.data(), b.kind.data()};
+  auto oa = [](Surf& s) {
+    return kernels::ColourMatrixStage::Out{s.c.data(), s.lxx.data(), s.lxy.data(), s.lxz.data(), s.lyy.data(),
+                                           s.lyz.data(), s.lzz.data(), s.surf.data(), s.det.data()};
+  };
+  kernels::colour_matrix_ref(ia, oa(R), l, pa);
+  kernels::colour_matrix_simd(ia, oa(S), l, pa, arch);
+  expect_close(R.c, S.c, b.n, "colour");
+  expect_close(R.det, S.det, b.n, "det L");
+  for (auto f : std::initializer_list<std::vector<Real> Surf::*>{&Surf::lxx, &Surf::lxy, &Surf::lxz, &Surf::lyy, &Surf::lyz, &Surf::lzz})
+    expect_close(R.*f, S.*f, b.n, "Linv");
+  EXPECT_EQ(R.surf, S.surf) << "E19 flags";
+  Index flagged = 0;
+  for (Index i = 0; i < b.n; ++i) flagged += R.surf[i];
+  EXPECT_GT(flagged, 50);  // surface and bulk particles both present
+  EXPECT_LT(flagged, b.n / 2);
+  // Pass B on the reference's pass-A output.
+  kernels::ColourGradientStage::Params pb;
+  pb.kernel = sw.kernel, pb.h = b.h, pb.rho0 = b.rho0, pb.dx = b.dx, pb.literal_normal = sw.literal_normal;
+  const kernels::ColourGradientStage::In ib{b.x.data(), b.y.data(), b.z.data(), b.m.data(), b.kind.data(),
+                                            R.c.data(), R.lxx.data(), R.lxy.data(), R.lxz.data(), R.lyy.data(),
+                                            R.lyz.data(), R.lzz.data(), R.surf.data()};
+  auto ob = [](Surf& s) {
+    return kernels::ColourGradientStage::Out{s.gx.data(), s.gy.data(), s.gz.data(), s.delta.data(), s.nx.data(),
+                                             s.ny.data(), s.nz.data(), s.d.data(), s.nearest.data()};
+  };
+  kernels::colour_gradient_ref(ib, ob(R), l, pb);
+  kernels::colour_gradient_simd(ib, ob(S), l, pb, arch);
+  for (auto f : std::initializer_list<std::vector<Real> Surf::*>{&Surf::gx, &Surf::gy, &Surf::gz, &Surf::delta, &Surf::nx, &Surf::ny, &Surf::nz, &Surf::d})
+    expect_close(R.*f, S.*f, b.n, "pass B");
+  EXPECT_EQ(R.nearest, S.nearest) << "E16 nearest surface particle";
+  // Pass C1.
+  kernels::CurvatureStage::Params pc;
+  pc.kernel = sw.kernel, pc.h = b.h, pc.rho0 = b.rho0, pc.band = sw.band;
+  const kernels::CurvatureStage::In ic{b.x.data(), b.y.data(), b.z.data(), b.m.data(), b.kind.data(), R.c.data(),
+                                       R.lxx.data(), R.lxy.data(), R.lxz.data(), R.lyy.data(), R.lyz.data(),
+                                       R.lzz.data(), R.nx.data(), R.ny.data(), R.nz.data()};
+  kernels::curvature_ref(ic, {R.kappa.data()}, l, pc);
+  kernels::curvature_simd(ic, {S.kappa.data()}, l, pc, arch);
+  expect_close(R.kappa, S.kappa, b.n, "kappa");
+  // Pass C2.
+  kernels::CurvatureExtensionStage::Params pe;
+  pe.kernel = sw.kernel, pe.h = b.h, pe.band = sw.band;
+  const kernels::CurvatureExtensionStage::In ie{b.x.data(), b.y.data(), b.z.data(), b.kind.data(), R.c.data(),
+                                                R.surf.data(), R.gx.data(), R.gy.data(), R.gz.data(), R.kappa.data()};
+  kernels::curvature_extension_ref(ie, {R.kappaF.data()}, l, pe);
+  kernels::curvature_extension_simd(ie, {S.kappaF.data()}, l, pe, arch);
+  expect_close(R.kappaF, S.kappaF, b.n, "kappa_F");
+  Index nonzero = 0;
+  for (Index i = 0; i < b.n; ++i) nonzero += R.kappaF[i] != 0;
+  EXPECT_GT(nonzero, 50);
+}
+
+TEST_P(SimdEquivalence, SurfacePassesDefault) { surface_chain(GetParam(), {}); }
+TEST_P(SimdEquivalence, SurfacePassesWendlandCoverLiteralNoBand) {
+  surface_chain(GetParam(), {kernels::KernelKind::wendland_c2, true, true, false});
+}
+TEST_P(SimdEquivalence, SurfacePassesQuintic) { surface_chain(GetParam(), {kernels::KernelKind::quintic}); }
 
 TEST(SimdFront, BackendChoosesThePath) {
   const auto& o = body();

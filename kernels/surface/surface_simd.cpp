@@ -1,0 +1,378 @@
+/// @file surface_simd.cpp
+/// xsimd versions of the free-surface / CSF pair passes (surface.hpp; physics.md §4 E16–E24),
+/// compiled once per SIMD architecture (simd_impl.hpp). The pair sums run in registers over
+/// packed j-records; the per-row algebra after the sums (E18 inverse, E19 flag and its cover-vector
+/// probe, E21–E22 normal, E16 distance) is the scalar code of surface_ref.cpp, repeated here on the
+/// row's reduced sums so that both paths decide every branch from the same quantities.
+/// Contract of the lists (pair_list.hpp): row i never lists i itself.
+#include <cmath>
+#include <limits>
+
+#include "kernels/common/simd_impl.hpp"
+#include "kernels/surface/surface.hpp"
+
+namespace jetsph::kernels::JETSPH_SIMD_NS {
+namespace {
+
+constexpr std::int32_t kind_fluid = static_cast<std::int32_t>(Kind::fluid);
+
+// ---------------------------------------------------------------- pass A: E17, E18, E19
+// j-record (x, y, z, V⁰ = m/ρ0).
+RecordBuffer rec_a;
+
+template <KernelKind K, bool Cover>
+void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out,
+                       const PairListView& list, const ColourMatrixStage::Params& prm) {
+  constexpr int stride = 4;
+  const Index n_index = index_count(list);
+  Real* rec = rec_a.get(n_index, stride);
+  const double inv_rho0 = 1.0 / prm.rho0;
+#pragma omp parallel for schedule(static)
+  for (Index j = 0; j < n_index; ++j) {
+    Real* r = rec + std::size_t(j) * stride;
+    r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
+  }
+  const BKernel<K> ker(prm.h);
+  const double rc = support_in_h * prm.h;
+  const B rc2(Real(rc * rc)), zero(Real(0)), one(Real(1));
+  const double w0 = double(ker.W(zero).get(0));
+  const double cover_r2 = (prm.cover_radius_dx * prm.dx) * (prm.cover_radius_dx * prm.dx);
+
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    if (in.kind[i] != kind_fluid) {  // wall / buffer rows: neutral (§4: they count as liquid)
+      out.colour[i] = 1;
+      out.Linv_xx[i] = 1; out.Linv_xy[i] = 0; out.Linv_xz[i] = 0;
+      out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
+      out.surface[i] = 0;
+      if (out.det_L) out.det_L[i] = 1;
+      continue;
+    }
+    const double xi = in.x[i], yi = in.y[i], zi = in.z[i];
+    const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]);
+    B c = zero, lxx = zero, lxy = zero, lxz = zero, lyy = zero, lyz = zero, lzz = zero;
+    B bx = zero, by = zero, bz = zero, nr = zero;
+    const Index* idx = list.neighbours;
+    for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      B xj, yj, zj, v0;
+      load4(rec, stride, idx + k, 0, xj, yj, zj, v0);
+      const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
+      const B r2 = dx * dx + dy * dy + dz * dz;
+      const BB in_rc = r2 < rc2;
+      const B rinv = rsqrt_nr(floor_r2(r2));
+      const B r = r2 * rinv;
+      c += xsimd::select(in_rc, v0 * ker.W(r), zero);                       // E17
+      const BB nz = in_rc & (r2 > zero);
+      const B f = xsimd::select(nz, v0 * ker.dW(r) * rinv, zero);           // V⁰ W′/r
+      const B fx = f * dx, fy = f * dy, fz = f * dz;
+      lxx -= fx * dx; lxy -= fx * dy; lxz -= fx * dz;                       // E18
+      lyy -= fy * dy; lyz -= fy * dz; lzz -= fz * dz;
+      if constexpr (Cover) {
+        const B e = xsimd::select(nz, rinv, zero);                          // E19 b_i = Σ e_ij
+        bx += dx * e; by += dy * e; bz += dz * e;
+      }
+      nr += xsimd::select(in_rc & (v0 > zero), one, zero);
+    }
+    const double cs = double(in.m[i]) * inv_rho0 * w0 + double(hsum(c));
+    const double Lxx = hsum(lxx), Lxy = hsum(lxy), Lxz = hsum(lxz), Lyy = hsum(lyy), Lyz = hsum(lyz),
+                 Lzz = hsum(lzz);
+    const int n_real = int(hsum(nr));
+    // E18 as in colour_matrix_ref.
+    const double cxx = Lyy * Lzz - Lyz * Lyz;
+    const double cxy = Lxz * Lyz - Lxy * Lzz;
+    const double cxz = Lxy * Lyz - Lxz * Lyy;
+    const double det = Lxx * cxx + Lxy * cxy + Lxz * cxz;
+    if (det < prm.det_min || n_real < prm.min_neighbours) {
+      out.Linv_xx[i] = 1; out.Linv_xy[i] = 0; out.Linv_xz[i] = 0;
+      out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
+    } else {
+      const double inv = 1.0 / det;
+      out.Linv_xx[i] = Real(cxx * inv);
+      out.Linv_xy[i] = Real(cxy * inv);
+      out.Linv_xz[i] = Real(cxz * inv);
+      out.Linv_yy[i] = Real((Lxx * Lzz - Lxz * Lxz) * inv);
+      out.Linv_yz[i] = Real((Lxy * Lxz - Lxx * Lyz) * inv);
+      out.Linv_zz[i] = Real((Lxx * Lyy - Lxy * Lxy) * inv);
+    }
+    if (out.det_L) out.det_L[i] = Real(det);
+    out.colour[i] = Real(cs);
+    // E19 surface flag.
+    std::int32_t flag = cs < prm.c_surf ? 1 : 0;
+    if constexpr (Cover) {
+      const double Bx = hsum(bx), By = hsum(by), Bz = hsum(bz);
+      const double bn = std::sqrt(Bx * Bx + By * By + Bz * Bz);
+      if (cs >= prm.c_cover) {
+        flag = 0;
+      } else if (bn > 1e-9) {
+        // Probe point r_i + dx b/|b|: surface if no neighbour (any kind) within cover_radius.
+        // Rare (candidates only) and early-exit: scalar, as in the reference.
+        const double s = prm.dx / bn;
+        const double px = xi + s * Bx, py = yi + s * By, pz = zi + s * Bz;
+        flag = 1;
+        for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+          const Index j = list.neighbours[k];
+          if (j == i || in.m[j] <= 0) continue;
+          const double qx = px - in.x[j], qy = py - in.y[j], qz = pz - in.z[j];
+          if (qx * qx + qy * qy + qz * qz < cover_r2) {
+            flag = 0;
+            break;
+          }
+        }
+      }
+    }
+    out.surface[i] = flag;
+  }
+}
+
+// ---------------------------------------------------------------- pass B: E20, E21, E22, E16
+// j-record (x, y, z, V⁰) (c_j, surface_j, j, 1/c_j): c_j = 1 for wall / buffer (§4), surface_j =
+// 1 for a flagged fluid particle, j as a Real (exact below 2^24 in float) for the E16 tie-break.
+RecordBuffer rec_b;
+
+template <KernelKind K, bool Literal>
+void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
+                         const PairListView& list, const ColourGradientStage::Params& prm) {
+  constexpr int stride = 8;
+  const Index n_index = index_count(list);
+  if (double(n_index) > std::ldexp(1.0, std::numeric_limits<Real>::digits))
+    throw std::invalid_argument("colour_gradient (SIMD): particle indices not exact in Real");
+  Real* rec = rec_b.get(n_index, stride);
+  const double inv_rho0 = 1.0 / prm.rho0;
+#pragma omp parallel for schedule(static)
+  for (Index j = 0; j < n_index; ++j) {
+    Real* r = rec + std::size_t(j) * stride;
+    const bool fluid = in.kind[j] == kind_fluid;
+    const Real cj = fluid ? in.colour[j] : Real(1);
+    r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
+    r[4] = cj, r[5] = (fluid && in.surface[j]) ? Real(1) : Real(0), r[6] = Real(j);
+    r[7] = cj != 0 ? Real(1) / cj : Real(0);
+  }
+  const BKernel<K> ker(prm.h);
+  const double rc = support_in_h * prm.h;
+  const B rc2(Real(rc * rc)), zero(Real(0));
+  const B inf(std::numeric_limits<Real>::infinity());
+  const B no_index = B(Real(n_index));
+  const double delta_off = prm.delta_off_dx * prm.dx;
+  const double d_none = surface_distance_none_in_rc * rc;
+
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    if (in.kind[i] != kind_fluid) {
+      out.gx[i] = 0; out.gy[i] = 0; out.gz[i] = 0;
+      out.delta[i] = 0;
+      out.n_hat_x[i] = 0; out.n_hat_y[i] = 0; out.n_hat_z[i] = 0;
+      out.d_surf[i] = Real(d_none);
+      out.nearest[i] = -1;
+      continue;
+    }
+    const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]), ci(in.colour[i]);
+    const B inv_ci(Literal ? Real(1) / in.colour[i] : Real(0));
+    B gx = zero, gy = zero, gz = zero, lx = zero, ly = zero, lz = zero;
+    B best_r2 = inf, best_j = no_index;  // E16 per lane: nearest flagged j, ties by index
+    const Index* idx = list.neighbours;
+    for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      B xj, yj, zj, v0, cj, sj, jr, inv_cj;
+      load4(rec, stride, idx + k, 0, xj, yj, zj, v0);
+      load4(rec, stride, idx + k, 4, cj, sj, jr, inv_cj);
+      const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
+      const B r2 = dx * dx + dy * dy + dz * dz;
+      const BB in_rc = r2 < rc2;
+      const BB cand = in_rc & (sj > zero) & ((r2 < best_r2) | ((r2 == best_r2) & (jr < best_j)));
+      best_r2 = xsimd::select(cand, r2, best_r2);
+      best_j = xsimd::select(cand, jr, best_j);
+      const B rinv = rsqrt_nr(floor_r2(r2));
+      const B dwr = xsimd::select(in_rc & (r2 > zero), v0 * ker.dW(r2 * rinv) * rinv, zero);
+      const B sc = (cj - ci) * dwr;  // E20
+      gx += sc * dx; gy += sc * dy; gz += sc * dz;
+      if constexpr (Literal) {  // D5 literal normal
+        const B sl = (inv_ci + inv_cj) * dwr;
+        lx += sl * dx; ly += sl * dy; lz += sl * dz;
+      }
+    }
+    // E16 reduction over the lanes with the reference's rule, i itself first when flagged.
+    Index s = in.surface[i] ? i : Index(-1);
+    double s_r2 = in.surface[i] ? 0.0 : std::numeric_limits<double>::infinity();
+    const Lanes lr2(best_r2), lj(best_j);
+    for (int l = 0; l < W; ++l) {
+      const Index j = Index(lj.v[l]);
+      const double r2 = lr2.v[l];
+      if (r2 < s_r2 || (r2 == s_r2 && r2 != std::numeric_limits<double>::infinity() && j < s)) {
+        s = j;
+        s_r2 = r2;
+      }
+    }
+    const double Gx = hsum(gx), Gy = hsum(gy), Gz = hsum(gz);
+    const double Lx = Literal ? double(hsum(lx)) : 0.0, Ly = Literal ? double(hsum(ly)) : 0.0,
+                 Lz = Literal ? double(hsum(lz)) : 0.0;
+    const double xx = in.Linv_xx[i], xy = in.Linv_xy[i], xz = in.Linv_xz[i], yy = in.Linv_yy[i],
+                 yz = in.Linv_yz[i], zz = in.Linv_zz[i];
+    const double ax = Literal ? Lx : Gx, ay = Literal ? Ly : Gy, az = Literal ? Lz : Gz;
+    const double nx = xx * ax + xy * ay + xz * az;  // E22: n = L⁻¹ g (D5 literal: L⁻¹ Σ ...)
+    const double ny = xy * ax + yy * ay + yz * az;
+    const double nz = xz * ax + yz * ay + zz * az;
+    const double gn = std::sqrt(Gx * Gx + Gy * Gy + Gz * Gz);
+    const double nn = std::sqrt(nx * nx + ny * ny + nz * nz);
+    out.gx[i] = Real(Gx); out.gy[i] = Real(Gy); out.gz[i] = Real(Gz);
+    out.delta[i] = Real(prm.Lambda * (Literal ? nn : gn));  // E21
+    if (nn * prm.h > prm.n_min_h) {
+      const double inv = -1.0 / nn;  // E22: outward n̂ = −n/|n|
+      out.n_hat_x[i] = Real(nx * inv); out.n_hat_y[i] = Real(ny * inv); out.n_hat_z[i] = Real(nz * inv);
+    } else {
+      out.n_hat_x[i] = 0; out.n_hat_y[i] = 0; out.n_hat_z[i] = 0;
+    }
+    out.d_surf[i] = s >= 0 ? Real(std::sqrt(s_r2) + delta_off) : Real(d_none);  // E16 (D9)
+    out.nearest[i] = s;
+  }
+}
+
+// ---------------------------------------------------------------- pass C1: E23 (D6)
+// j-record (x, y, z, V⁰) (n̂_x, n̂_y, n̂_z, in_B): in_B = 1 for j ∈ B, or for every j when the D6
+// switch `band` is off (the literal sum over all neighbours).
+RecordBuffer rec_c1;
+
+template <KernelKind K>
+void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out, const PairListView& list,
+                   const CurvatureStage::Params& prm) {
+  constexpr int stride = 8;
+  const Index n_index = index_count(list);
+  Real* rec = rec_c1.get(n_index, stride);
+  const double inv_rho0 = 1.0 / prm.rho0;
+  auto in_band = [&](Index j) {
+    return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
+  };
+#pragma omp parallel for schedule(static)
+  for (Index j = 0; j < n_index; ++j) {
+    Real* r = rec + std::size_t(j) * stride;
+    r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
+    r[4] = in.n_hat_x[j], r[5] = in.n_hat_y[j], r[6] = in.n_hat_z[j];
+    r[7] = (!prm.band || in_band(j)) ? Real(1) : Real(0);
+  }
+  const BKernel<K> ker(prm.h);
+  const double rc = support_in_h * prm.h;
+  const B rc2(Real(rc * rc)), zero(Real(0));
+
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    if (!in_band(i)) {  // κ = 0 outside B (and on wall / buffer rows)
+      out.kappa[i] = 0;
+      continue;
+    }
+    const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]);
+    const B nxi(in.n_hat_x[i]), nyi(in.n_hat_y[i]), nzi(in.n_hat_z[i]);
+    const B xx(in.Linv_xx[i]), xy(in.Linv_xy[i]), xz(in.Linv_xz[i]), yy(in.Linv_yy[i]), yz(in.Linv_yz[i]),
+        zz(in.Linv_zz[i]);
+    B kappa = zero;
+    const Index* idx = list.neighbours;
+    for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      B xj, yj, zj, v0, nxj, nyj, nzj, bj;
+      load4(rec, stride, idx + k, 0, xj, yj, zj, v0);
+      load4(rec, stride, idx + k, 4, nxj, nyj, nzj, bj);
+      const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
+      const B r2 = dx * dx + dy * dy + dz * dz;
+      const BB use = (r2 < rc2) & (r2 > zero) & (bj > zero);
+      const B rinv = rsqrt_nr(floor_r2(r2));
+      const B f = xsimd::select(use, v0 * ker.dW(r2 * rinv) * rinv, zero);
+      const B gx = f * dx, gy = f * dy, gz = f * dz;             // V⁰ ∇W_ij
+      const B ax = xx * gx + xy * gy + xz * gz;                   // L⁻¹ V⁰ ∇W_ij
+      const B ay = xy * gx + yy * gy + yz * gz;
+      const B az = xz * gx + yz * gy + zz * gz;
+      kappa += (nxj - nxi) * ax + (nyj - nyi) * ay + (nzj - nzi) * az;  // E23
+    }
+    out.kappa[i] = hsum(kappa);
+  }
+}
+
+// ---------------------------------------------------------------- pass C2: E24
+// j-record (x, y, z, in_B) (κ_j, 0, 0, 0).
+RecordBuffer rec_c2;
+
+template <KernelKind K>
+void curvature_extension_run(const CurvatureExtensionStage::In& in, const CurvatureExtensionStage::Out& out,
+                             const PairListView& list, const CurvatureExtensionStage::Params& prm) {
+  constexpr int stride = 8;
+  const Index n_index = index_count(list);
+  Real* rec = rec_c2.get(n_index, stride);
+  auto in_band = [&](Index j) {
+    return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
+  };
+#pragma omp parallel for schedule(static)
+  for (Index j = 0; j < n_index; ++j) {
+    Real* r = rec + std::size_t(j) * stride;
+    r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = in_band(j) ? Real(1) : Real(0);
+    r[4] = in.kappa[j], r[5] = 0, r[6] = 0, r[7] = 0;
+  }
+  const BKernel<K> ker(prm.h);
+  const double rc = support_in_h * prm.h;
+  const B rc2(Real(rc * rc)), zero(Real(0));
+  const double w0 = double(ker.W(zero).get(0));
+  const double g_min2 = (prm.F_min / prm.h) * (prm.F_min / prm.h);
+
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    const double g2 = double(in.gx[i]) * in.gx[i] + double(in.gy[i]) * in.gy[i] + double(in.gz[i]) * in.gz[i];
+    const bool in_F = in.kind[i] == kind_fluid && (g2 >= g_min2 || (prm.extend_to_surface && in.surface[i] != 0));
+    if (!in_F) {
+      out.kappa_F[i] = 0;
+      continue;
+    }
+    const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]);
+    B num = zero, den = zero;
+    const Index* idx = list.neighbours;
+    for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      B xj, yj, zj, bj;
+      load4(rec, stride, idx + k, 0, xj, yj, zj, bj);
+      const B kj = load1(rec, stride, idx + k, 4);
+      const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
+      const B r2 = dx * dx + dy * dy + dz * dz;
+      const B w = xsimd::select((r2 < rc2) & (bj > zero), ker.W(r2 * rsqrt_nr(floor_r2(r2))), zero);
+      num += w * kj;  // E24
+      den += w;
+    }
+    double n = hsum(num), d = hsum(den);
+    if (in_band(i)) {  // self term W(0) κ_i
+      n += w0 * in.kappa[i];
+      d += w0;
+    }
+    out.kappa_F[i] = Real(d > 0 ? n / d : 0.0);
+  }
+}
+
+}  // namespace
+
+void colour_matrix(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out, const PairListView& list,
+                   const ColourMatrixStage::Params& prm) {
+  require_lanes(list, "colour_matrix");
+  if (!(prm.h > 0)) throw std::invalid_argument("colour_matrix: Params::h must be > 0");
+  if (prm.cover_vector && !(prm.dx > 0))
+    throw std::invalid_argument("colour_matrix: Params::dx must be > 0 with cover_vector");
+  with_kernel(prm.kernel, [&]<KernelKind K>() {
+    if (prm.cover_vector) colour_matrix_run<K, true>(in, out, list, prm);
+    else colour_matrix_run<K, false>(in, out, list, prm);
+  });
+}
+
+void colour_gradient(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
+                     const PairListView& list, const ColourGradientStage::Params& prm) {
+  require_lanes(list, "colour_gradient");
+  if (!(prm.h > 0)) throw std::invalid_argument("colour_gradient: Params::h must be > 0");
+  with_kernel(prm.kernel, [&]<KernelKind K>() {
+    if (prm.literal_normal) colour_gradient_run<K, true>(in, out, list, prm);
+    else colour_gradient_run<K, false>(in, out, list, prm);
+  });
+}
+
+void curvature(const CurvatureStage::In& in, const CurvatureStage::Out& out, const PairListView& list,
+               const CurvatureStage::Params& prm) {
+  require_lanes(list, "curvature");
+  if (!(prm.h > 0)) throw std::invalid_argument("curvature: Params::h must be > 0");
+  with_kernel(prm.kernel, [&]<KernelKind K>() { curvature_run<K>(in, out, list, prm); });
+}
+
+void curvature_extension(const CurvatureExtensionStage::In& in, const CurvatureExtensionStage::Out& out,
+                         const PairListView& list, const CurvatureExtensionStage::Params& prm) {
+  require_lanes(list, "curvature_extension");
+  if (!(prm.h > 0)) throw std::invalid_argument("curvature_extension: Params::h must be > 0");
+  with_kernel(prm.kernel, [&]<KernelKind K>() { curvature_extension_run<K>(in, out, list, prm); });
+}
+
+}  // namespace jetsph::kernels::JETSPH_SIMD_NS

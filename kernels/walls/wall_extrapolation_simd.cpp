@@ -1,0 +1,73 @@
+/// @file wall_extrapolation_simd.cpp
+/// xsimd version of WallExtrapolationStage (E28, E30), compiled once per SIMD architecture
+/// (simd_impl.hpp). j-record, 12 Reals: (x, y, z, fluid) (v_x, v_y, v_z, p) (b_x, b_y, b_z, ρ) with
+/// fluid = 1 for a fluid particle (only fluid neighbours enter the sums). Only wall and buffer rows
+/// are computed; fluid rows are not written (out.p may alias in.p: the records are packed first).
+#include "kernels/common/simd_impl.hpp"
+#include "kernels/walls/wall_extrapolation.hpp"
+
+namespace jetsph::kernels::JETSPH_SIMD_NS {
+namespace {
+
+constexpr int stride = 12;
+RecordBuffer records;
+
+template <KernelKind K>
+void run(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out& out, const PairListView& list,
+         const WallExtrapolationStage::Params& p) {
+  constexpr auto fluid = static_cast<std::int32_t>(Kind::fluid);
+  const Index n_index = index_count(list);
+  Real* rec = records.get(n_index, stride);
+#pragma omp parallel for schedule(static)
+  for (Index j = 0; j < n_index; ++j) {
+    Real* r = rec + std::size_t(j) * stride;
+    r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = in.kind[j] == fluid ? Real(1) : Real(0);
+    r[4] = in.vx[j], r[5] = in.vy[j], r[6] = in.vz[j], r[7] = in.p[j];
+    r[8] = in.bx[j], r[9] = in.by[j], r[10] = in.bz[j], r[11] = in.rho[j];
+  }
+  const BKernel<K> ker(p.h);
+  const double rc = support_in_h * p.h;
+  const B rc2(Real(rc * rc)), zero(Real(0)), one(Real(1));
+#pragma omp parallel for schedule(static)
+  for (Index w = 0; w < list.n_rows; ++w) {
+    if (in.kind[w] == fluid) continue;
+    const B xw(in.x[w]), yw(in.y[w]), zw(in.z[w]);
+    B sw = zero, sp = zero, svx = zero, svy = zero, svz = zero, nf = zero;
+    const Index* idx = list.neighbours;
+    for (Index k = list.offsets[w]; k < list.offsets[w + 1]; k += W) {
+      B xf, yf, zf, fl, vx, vy, vz, pf, bx, by, bz, rho;
+      load4(rec, stride, idx + k, 0, xf, yf, zf, fl);
+      const B dx = xw - xf, dy = yw - yf, dz = zw - zf;
+      const B r2 = dx * dx + dy * dy + dz * dz;
+      const BB use = (r2 < rc2) & (fl > zero);
+      if (!xsimd::any(use)) continue;  // wall rows deep in the wall see few fluid particles
+      load4(rec, stride, idx + k, 4, vx, vy, vz, pf);
+      load4(rec, stride, idx + k, 8, bx, by, bz, rho);
+      const B Wwf = xsimd::select(use, ker.W(r2 * rsqrt_nr(floor_r2(r2))), zero);
+      const B b_dot_r = bx * dx + by * dy + bz * dz;  // (b_f − a_w)·r_wf, a_w = 0
+      sw += Wwf;
+      sp += (pf + rho * b_dot_r) * Wwf;  // E28
+      svx += Wwf * vx;                    // E30
+      svy += Wwf * vy;
+      svz += Wwf * vz;
+      nf += xsimd::select(use, one, zero);
+    }
+    const double s = hsum(sw);
+    const double inv = s > 0 ? 1.0 / s : 0.0;
+    out.p[w] = Real(double(hsum(sp)) * inv);
+    out.vtx[w] = Real(double(hsum(svx)) * inv);
+    out.vty[w] = Real(double(hsum(svy)) * inv);
+    out.vtz[w] = Real(double(hsum(svz)) * inv);
+    if (out.n_fluid) out.n_fluid[w] = int(hsum(nf));
+  }
+}
+
+}  // namespace
+
+void wall_extrapolation(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out& out,
+                        const PairListView& list, const WallExtrapolationStage::Params& p) {
+  require_lanes(list, "wall_extrapolation");
+  with_kernel(p.kernel, [&]<KernelKind K>() { run<K>(in, out, list, p); });
+}
+
+}  // namespace jetsph::kernels::JETSPH_SIMD_NS
