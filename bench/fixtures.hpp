@@ -7,6 +7,7 @@
 #include <memory>
 #include <random>
 
+#include "kernels/common/simd.hpp"
 #include "kernels/common/smoothing_kernel.hpp"
 #include "neighbours/neighbour_search.hpp"
 #include "particles/particle_store.hpp"
@@ -41,7 +42,7 @@ struct LatticeBlock {
     box.lo = {0, 0, 0};
     box.hi = {L, L, L};
     box.periodic = {true, true, true};
-    search = std::make_unique<neighbours::NeighbourSearch>(neighbours::Params{3 * h, 0.3 * dx, 1, true}, box);
+    search = std::make_unique<neighbours::NeighbourSearch>(neighbours::Params{3 * h, 0.3 * dx, kernels::simd_lane, true}, box);
     search->rebuild(store);
   }
 };

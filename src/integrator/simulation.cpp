@@ -37,6 +37,11 @@ RunParams read_run(scene::Scene& scene) {
                                    "wall time between progress lines when the output is not a terminal");
   r.rho_bound = t.get_real("density_bound", 0.5, "-", Range::open_closed(0.0, 1.0),
                            "stop with an error when a fluid density leaves rho0 (1 ± this)");
+  r.kernels = t.get_choice("kernels", "simd", {"simd", "ref"},
+                           "pair loops: simd (xsimd, widest architecture this CPU runs) or ref (scalar "
+                           "double reference)") == "ref"
+                  ? kernels::Backend::ref
+                  : kernels::Backend::simd;
   return r;
 }
 
@@ -62,6 +67,7 @@ Simulation::Simulation(scene::Scene& scene)
       box_(read_box(scene)),
       effects_(physics::make_effects(scene, model_)),
       store_([&](std::string_view owner) { return physics::effect_enabled(scene, owner); }) {
+  model_.kernels = run_.kernels;  // the effects' stages read the backend from the model
   for (const auto& e : effects_) {
     walls_on_ = walls_on_ || e->name() == "walls";
     body_max_ += e->max_body_acceleration();  // E33: b_max = |g| + A0 (2πF)²
@@ -113,7 +119,9 @@ Simulation::Simulation(scene::Scene& scene)
                                                        model_.dt_fixed, stable_dt()));
 
   search_ = std::make_unique<neighbours::NeighbourSearch>(
-      neighbours::Params{model_.support, model_.skin, 1, true}, box_);
+      neighbours::Params{model_.support, model_.skin,
+                         model_.kernels == kernels::Backend::simd ? kernels::simd_lane : Index(1), true},
+      box_);  // SIMD rows padded to whole registers of every compiled architecture
   {
     auto ctx = context();
     for (auto& e : effects_) e->initialise(ctx);
@@ -218,7 +226,8 @@ void Simulation::compute_forces() {
   // Pass A: Σ_j W_ij (E10).
   {
     ScopedTimer t(timers_, timers_.id(kernels::DensitySumStage::name));
-    kernels::density_sum_ref({r.x, r.y, r.z, kind}, {s.wsum()}, search_->list(), {model_.kernel, model_.h});
+    kernels::density_sum({r.x, r.y, r.z, kind}, {s.wsum()}, search_->list(), {model_.kernel, model_.h},
+                         model_.kernels);
   }
   // C_i = 1 (E11) unless the free-surface correction, run in before_density, sets it.
   std::fill_n(s.corr(), n, Real(1));
@@ -251,8 +260,8 @@ void Simulation::compute_forces() {
   {
     ScopedTimer t(timers_, timers_.id(kernels::MomentumStage::name));
     const auto u = walls_on_ ? s.v_wall() : v;
-    kernels::momentum_ref({r.x, r.y, r.z, v.x, v.y, v.z, u.x, u.y, u.z, s.m(), s.rho(), s.p(), kind},
-                          {a.x, a.y, a.z}, search_->list(), {model_.kernel, model_.h, model_.mu});
+    kernels::momentum({r.x, r.y, r.z, v.x, v.y, v.z, u.x, u.y, u.z, s.m(), s.rho(), s.p(), kind},
+                      {a.x, a.y, a.z}, search_->list(), {model_.kernel, model_.h, model_.mu}, model_.kernels);
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
       if (kind[i] != kFluid) continue;

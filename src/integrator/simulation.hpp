@@ -32,6 +32,7 @@ struct RunParams {
   long long max_steps = 0;     // 0 = unlimited
   double progress_interval = 5;  // wall seconds between progress lines when not a terminal
   double rho_bound = 0.5;        // stop when a fluid density leaves rho0 (1 ± rho_bound)
+  kernels::Backend kernels = kernels::Backend::simd;  // pair loops: SIMD (default) or scalar reference
 };
 
 /// Diagnostics of the current state (progress, summaries, tests).

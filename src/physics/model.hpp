@@ -5,6 +5,7 @@
 #pragma once
 #include <string>
 
+#include "kernels/common/simd.hpp"
 #include "kernels/common/smoothing_kernel.hpp"
 #include "physics/eos_tait/eos_tait.hpp"
 
@@ -36,6 +37,8 @@ struct Model {
   // [time_step] (E33 factors)
   double cfl_acoustic = 0.25, cfl_surface = 0.25, cfl_viscous = 0.125, cfl_body = 0.25;
   double dt_fixed = 0;     // 0 = adaptive
+  // [run] kernels (set by the Simulation): SIMD pair loops or the scalar reference
+  kernels::Backend kernels = kernels::Backend::simd;
 
   /// V⁰ = m/ρ0 of the geometric sums of §4 [m³]: dx³/S~ with either mass choice, so the colour
   /// is 1 in the bulk lattice.

@@ -67,8 +67,8 @@ void FreeSurface::before_density(StepContext& ctx) {
   auto& T = ctx.timers;
   {
     ScopedTimer t(T, T.id(kernels::ColourMatrixStage::name));
-    kernels::colour_matrix_ref({r.x, r.y, r.z, m, kind}, {s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf()},
-                               list, p_.colour);
+    kernels::colour_matrix({r.x, r.y, r.z, m, kind}, {s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf()},
+                           list, p_.colour, ctx.model.kernels);
     if (p_.flag_hysteresis > 0) apply_flag_hysteresis(ctx);
     nb.refresh_ghosts(s, Field::colour);
     nb.refresh_ghosts(s, Field::Linv);
@@ -76,22 +76,22 @@ void FreeSurface::before_density(StepContext& ctx) {
   }
   {
     ScopedTimer t(T, T.id(kernels::ColourGradientStage::name));
-    kernels::colour_gradient_ref({r.x, r.y, r.z, m, kind, s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf()},
-                                 {g.x, g.y, g.z, s.delta(), n.x, n.y, n.z, s.d_surf(), s.nearest()}, list,
-                                 p_.gradient);
+    kernels::colour_gradient({r.x, r.y, r.z, m, kind, s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf()},
+                             {g.x, g.y, g.z, s.delta(), n.x, n.y, n.z, s.d_surf(), s.nearest()}, list,
+                             p_.gradient, ctx.model.kernels);
     nb.refresh_ghosts(s, Field::n_hat);
   }
   if (p_.curvature_needed) {
     {
       ScopedTimer t(T, T.id(kernels::CurvatureStage::name));
-      kernels::curvature_ref({r.x, r.y, r.z, m, kind, s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, n.x, n.y, n.z},
-                             {s.kappa()}, list, p_.curvature);
+      kernels::curvature({r.x, r.y, r.z, m, kind, s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, n.x, n.y, n.z},
+                         {s.kappa()}, list, p_.curvature, ctx.model.kernels);
       nb.refresh_ghosts(s, Field::kappa);
     }
     {
       ScopedTimer t(T, T.id(kernels::CurvatureExtensionStage::name));
-      kernels::curvature_extension_ref({r.x, r.y, r.z, kind, s.colour(), s.surf(), g.x, g.y, g.z, s.kappa()},
-                                       {s.kappa_f()}, list, p_.extension);
+      kernels::curvature_extension({r.x, r.y, r.z, kind, s.colour(), s.surf(), g.x, g.y, g.z, s.kappa()},
+                                   {s.kappa_f()}, list, p_.extension, ctx.model.kernels);
       nb.refresh_ghosts(s, Field::kappa_f);
     }
   } else {

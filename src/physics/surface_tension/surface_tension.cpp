@@ -38,8 +38,8 @@ void SurfaceTension::add_force(StepContext& ctx) {
   auto& s = ctx.store;
   const auto g = s.grad_c(), n = s.n_hat(), as = s.a_s(), a = s.a();
   const std::int32_t* kind = s.kind();
-  kernels::surface_force_ref({s.rho(), kind, g.x, g.y, g.z, s.delta(), n.x, n.y, n.z, s.kappa_f()},
-                             {as.x, as.y, as.z}, ctx.search.list(), {ctx.model.h, p_.sigma, p_.F_min});
+  kernels::surface_force({s.rho(), kind, g.x, g.y, g.z, s.delta(), n.x, n.y, n.z, s.kappa_f()},
+                         {as.x, as.y, as.z}, ctx.search.list(), {ctx.model.h, p_.sigma, p_.F_min}, ctx.model.kernels);
   const Index nl = s.n_local();
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < nl; ++i) {

@@ -25,9 +25,9 @@ void Walls::boundary(StepContext& ctx) {
   const std::int32_t* kind = s.kind();
   {
     ScopedTimer timer(ctx.timers, ctx.timers.id(kernels::WallExtrapolationStage::name));
-    kernels::wall_extrapolation_ref({r.x, r.y, r.z, v.x, v.y, v.z, b.x, b.y, b.z, rho, p, kind},
-                                    {p, vw.x, vw.y, vw.z, nullptr}, ctx.search.list(),
-                                    {ctx.model.kernel, ctx.model.h});
+    kernels::wall_extrapolation({r.x, r.y, r.z, v.x, v.y, v.z, b.x, b.y, b.z, rho, p, kind},
+                                {p, vw.x, vw.y, vw.z, nullptr}, ctx.search.list(), {ctx.model.kernel, ctx.model.h},
+                                ctx.model.kernels);
   }
   const TaitEos& eos = ctx.model.eos;
   const double p_min = -0.999 * eos.B();  // E29 clamp
