@@ -260,3 +260,26 @@ struct BKernel {
 };
 
 }  // namespace jetsph::kernels::JETSPH_SIMD_NS
+
+namespace jetsph::kernels::JETSPH_SIMD_NS {
+
+/// Packs the j-records a stage reads: `pack(j)` for every particle in parallel when the rows the
+/// stage computes (`active(i)`) list at least n_index entries, else (a sparse set, e.g. the
+/// curvature band of a young jet) only the j listed in the active rows, serially (a j listed by
+/// several rows is written again with the same values; no two threads write one record).
+template <class Active, class Pack>
+void pack_records(const PairListView& list, Index n_index, Active&& active, Pack&& pack) {
+  long long entries = 0;
+  for (Index i = 0; i < list.n_rows; ++i)
+    if (active(i)) entries += list.offsets[i + 1] - list.offsets[i];
+  if (entries >= n_index) {
+#pragma omp parallel for schedule(static)
+    for (Index j = 0; j < n_index; ++j) pack(j);
+    return;
+  }
+  for (Index i = 0; i < list.n_rows; ++i)
+    if (active(i))
+      for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) pack(list.neighbours[k]);
+}
+
+}  // namespace jetsph::kernels::JETSPH_SIMD_NS

@@ -240,13 +240,12 @@ void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out,
   auto in_band = [&](Index j) {
     return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
   };
-#pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n_index; ++j) {
+  pack_records(list, n_index, in_band, [&](Index j) {
     Real* r = rec + std::size_t(j) * stride;
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
     r[4] = in.n_hat_x[j], r[5] = in.n_hat_y[j], r[6] = in.n_hat_z[j];
     r[7] = (!prm.band || in_band(j)) ? Real(1) : Real(0);
-  }
+  });
   const BKernel<K> ker(prm.h);
   const double rc = support_in_h * prm.h;
   const B rc2(Real(rc * rc)), zero(Real(0));
@@ -295,23 +294,24 @@ void curvature_extension_run(const CurvatureExtensionStage::In& in, const Curvat
   auto in_band = [&](Index j) {
     return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
   };
-#pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n_index; ++j) {
+  const double g_min2 = (prm.F_min / prm.h) * (prm.F_min / prm.h);
+  auto in_F = [&](Index i) {
+    const double g2 = double(in.gx[i]) * in.gx[i] + double(in.gy[i]) * in.gy[i] + double(in.gz[i]) * in.gz[i];
+    return in.kind[i] == kind_fluid && (g2 >= g_min2 || (prm.extend_to_surface && in.surface[i] != 0));
+  };
+  pack_records(list, n_index, in_F, [&](Index j) {
     Real* r = rec + std::size_t(j) * stride;
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = in_band(j) ? Real(1) : Real(0);
     r[4] = in.kappa[j], r[5] = 0, r[6] = 0, r[7] = 0;
-  }
+  });
   const BKernel<K> ker(prm.h);
   const double rc = support_in_h * prm.h;
   const B rc2(Real(rc * rc)), zero(Real(0));
   const double w0 = double(ker.W(zero).get(0));
-  const double g_min2 = (prm.F_min / prm.h) * (prm.F_min / prm.h);
 
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < list.n_rows; ++i) {
-    const double g2 = double(in.gx[i]) * in.gx[i] + double(in.gy[i]) * in.gy[i] + double(in.gz[i]) * in.gz[i];
-    const bool in_F = in.kind[i] == kind_fluid && (g2 >= g_min2 || (prm.extend_to_surface && in.surface[i] != 0));
-    if (!in_F) {
+    if (!in_F(i)) {
       out.kappa_F[i] = 0;
       continue;
     }
