@@ -10,7 +10,7 @@ JOBS     ?= $(shell nproc)
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 
-.PHONY: all deps configure build run test bench check-scenes clean
+.PHONY: all deps configure build run test bench ceilings roofline check-scenes clean
 all: build
 
 deps:
@@ -33,6 +33,15 @@ test: build
 bench: build
 	@mkdir -p perf/results/$$(hostname)
 	$(BUILD)/bench/jetsph_bench --benchmark_out=perf/results/$$(hostname)/bench.json --benchmark_out_format=json
+
+# Machine roofs (FMA peak, STREAM triad) with the project's flags, then the roofline plot of bench.json.
+ceilings: build
+	@mkdir -p perf/results/$$(hostname)
+	$(BUILD)/perf/ceilings/jetsph_ceilings perf/results/$$(hostname)/ceilings.json
+
+roofline:
+	/usr/bin/python3 perf/roofline.py perf/results/$$(hostname)/bench.json perf/results/$$(hostname)/ceilings.json \
+	  -o perf/results/$$(hostname)/roofline.png
 
 check-scenes: build
 	$(BUILD)/jetsph check $$(find cases -name '*.toml' -not -path '*/malformed/*')

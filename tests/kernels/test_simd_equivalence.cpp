@@ -157,9 +157,12 @@ TEST_P(SimdEquivalence, DensitySum) {
     kernels::density_sum_ref(in, {ref.data()}, list().view(), {kernel, b.h});
     kernels::density_sum_simd(in, {got.data()}, list().view(), {kernel, b.h}, GetParam());
     expect_close(ref, got, b.n, std::string("wsum ") + std::string(kernels::kernel_name(kernel)));
-    // The exact-support pair: only the self term (the partner sits at r = 3h, W = 0).
+    // The exact-support pair: only the self term (the partner sits at r = 3h, W = 0): bit for bit
+    // in double; in float the SIMD self term W(0) is formed in float, the reference's in double
+    // (rounded once more on the store): 2 ulp.
     const Index lone = b.n - 4;
-    EXPECT_EQ(got[lone], ref[lone]);
+    const double ulp2 = std::is_same_v<Real, float> ? 2.4e-7 * ref[lone] : 0.0;
+    EXPECT_NEAR(double(got[lone]), double(ref[lone]), ulp2);
   }
 }
 
