@@ -36,6 +36,7 @@ struct RunParams {
   double progress_interval = 5;  // wall seconds between progress lines when not a terminal
   double rho_bound = 0.5;        // stop when a fluid density leaves rho0 (1 ± rho_bound)
   double dt_collapse = 0.01;     // stop when the E33 step falls below this fraction of the first
+  kernels::Backend kernels = kernels::Backend::simd;  // pair loops: SIMD (default) or scalar reference
 };
 
 /// What a checkpoint holds besides the particle fields and the effects' own state
