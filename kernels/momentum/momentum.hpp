@@ -6,6 +6,21 @@
 /// with u_j the velocity the viscous term sees: v_j for fluid and buffer, the mirrored wall
 /// velocity 2 v_w − ṽ_w of E30 for walls. Body force and surface tension are added by the caller.
 /// Only fluid rows are computed; other rows get a = 0.
+///
+/// Optional (not in the paper; default α = 0): Monaghan's artificial viscosity as an artificial
+/// pressure of approaching pairs added to p̃_ij,
+///   q_ij = −α c_s h ρ̄_ij μ_ij  for μ_ij = (v_i − u_j)·r_ij/(r_ij² + 0.01 h²) < 0, else 0,
+/// ρ̄_ij = (ρ_i + ρ_j)/2 — pairwise symmetric, so momentum stays conserved. In the continuum limit
+/// it is a viscosity ν_AV = α c_s h/10 acting on compression only: it damps the particle-scale
+/// acoustic noise that the physical viscosity of water cannot at h = 10–15 µm (h²/ν ≈ 100–225 µs
+/// against h/c_s ≈ 0.3 µs; cases/jet/README.md).
+///
+/// Optional (not in the paper; default ε = 0): Monaghan's (2000) artificial stress against the
+/// tensile instability, as a further artificial pressure of every pair
+///   s_ij = ε (p_i⁻ + p_j⁻)/2 · (W(r_ij)/W(dx))⁴,  p⁻ = max(−p, 0),
+/// i.e. R_i = ε|p_i|/ρ_i² for p_i < 0 written in the V² form of E26. It repels close pairs of
+/// particles in tension (p < 0) and fades beyond dx, so a liquid under tension keeps its cohesion
+/// but its particles do not collapse into pairs.
 #pragma once
 #include <cstdint>
 #include <string_view>
@@ -27,6 +42,10 @@ struct MomentumStage {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;
     double mu = 0;  // dynamic viscosity [Pa s] (D3); one fluid: μ̃_ij = μ (E27)
+    double alpha = 0;        // artificial viscosity α (0: off, the paper's model)
+    double sound_speed = 0;  // c_s of the artificial viscosity [m s^-1]
+    double stress = 0;       // artificial stress ε (0: off)
+    double dx = 0;           // lattice spacing of W(dx) in the artificial stress [m]
   };
   struct In {
     const Real *x, *y, *z;     // [m]

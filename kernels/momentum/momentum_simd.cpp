@@ -30,6 +30,11 @@ void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairL
   const BKernel<K> ker(p.h);
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc)), zero(Real(0)), mu(Real(p.mu));
+  const bool av = p.alpha > 0;
+  const B av_coef(Real(-0.5 * p.alpha * p.sound_speed * p.h)), av_eps(Real(0.01 * p.h * p.h));
+  const bool as = p.stress > 0;
+  const Kernel<K> W_scalar(p.h);
+  const B as_coef(Real(0.5 * p.stress)), inv_W_dx(Real(as ? 1.0 / W_scalar.W(p.dx) : 1.0));
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != static_cast<std::int32_t>(Kind::fluid)) {
@@ -53,7 +58,17 @@ void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairL
       const B dWr = ker.dW(r2 * rinv) * rinv;                       // W′(r)/r <= 0
       const B p_ij = (rho_i * p_j + rho_j * p_i) / (rho_i + rho_j);  // E27
       const B vol = xsimd::select(inside, Vi2 + Vj2, zero);         // V_i² + V_j², 0 outside
-      const B fp = -p_ij * dWr;                                      // −p̃ ∇W_ij = fp r_ij
+      B fp = -p_ij * dWr;                                            // −p̃ ∇W_ij = fp r_ij
+      if (av) {  // artificial pressure q_ij of approaching pairs (momentum.hpp)
+        const B vr = (vxi - uxj) * dx + (vyi - uyj) * dy + (vzi - uzj) * dz;
+        const B q = av_coef * (rho_i + rho_j) * vr / (r2 + av_eps);
+        fp -= xsimd::select(vr < zero, q, zero) * dWr;
+      }
+      if (as) {  // artificial stress of pairs in tension (momentum.hpp)
+        const B f = ker.W(r2 * rinv) * inv_W_dx, f2 = f * f;
+        const B pneg = xsimd::max(-p_i, zero) + xsimd::max(-p_j, zero);
+        fp -= as_coef * pneg * (f2 * f2) * dWr;
+      }
       const B fv = mu * dWr;                                         // μ W′/r (E26, D2)
       ax += vol * (fp * dx + fv * (vxi - uxj));
       ay += vol * (fp * dy + fv * (vyi - uyj));

@@ -278,7 +278,8 @@ void Simulation::compute_forces() {
     ScopedTimer t(timers_, timers_.id(kernels::MomentumStage::name));
     const auto u = walls_on_ ? s.v_wall() : v;
     kernels::momentum({r.x, r.y, r.z, v.x, v.y, v.z, u.x, u.y, u.z, s.m(), s.rho(), s.p(), kind},
-                      {a.x, a.y, a.z}, search_->list(), {model_.kernel, model_.h, model_.mu}, model_.kernels);
+                      {a.x, a.y, a.z}, search_->list(), {model_.kernel, model_.h, model_.mu, model_.alpha, model_.eos.cs, model_.stress, model_.dx},
+                      model_.kernels);
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
       if (kind[i] != kFluid) continue;

@@ -31,6 +31,12 @@ Model Model::from_scene(scene::Scene& scene) {
   m.eos.gamma = fl.get_real("gamma", 7.0, "-", Range::closed(1.0, 10.0), "Tait polytropic exponent (E3)");
   m.sound_speed_set = fl.get_real("sound_speed", 0.0, "m s^-1", Range::non_negative(),
                                   "artificial sound speed; 0 = from E4 with v_ref, length_ref, delta");
+  m.alpha = fl.get_real("artificial_viscosity", 0.0, "-", Range::closed(0.0, 1.0),
+                        "Monaghan α of an artificial pressure on approaching pairs (not in the paper; "
+                        "ν_AV = α c_s h/10; 0 = off)");
+  m.stress = fl.get_real("artificial_stress", 0.0, "-", Range::closed(0.0, 1.0),
+                         "Monaghan ε of the artificial stress against tensile pairing (not in the paper; "
+                         "0 = off)");
   m.v_ref = fl.get_real("v_ref", 0.0, "m s^-1", Range::non_negative(),
                         "reference (largest expected) velocity V0 of E4; floor of v_m in E33");
   m.length_ref = fl.get_real("length_ref", 0.0, "m", Range::non_negative(), "reference length L0 of E4");

@@ -175,12 +175,14 @@ TEST_P(SimdEquivalence, Momentum) {
     const kernels::MomentumStage::In in{b.x.data(), b.y.data(), b.z.data(), o.vx.data(), o.vy.data(), o.vz.data(),
                                         o.ux.data(), o.uy.data(), o.uz.data(), b.m.data(), o.rho.data(), o.p.data(),
                                         b.kind.data()};
-    const kernels::MomentumStage::Params prm{kernel, b.h, 1e-3};
-    kernels::momentum_ref(in, {rx.data(), ry.data(), rz.data()}, list().view(), prm);
-    kernels::momentum_simd(in, {gx.data(), gy.data(), gz.data()}, list().view(), prm, GetParam());
-    expect_close(rx, gx, b.n, "ax");
-    expect_close(ry, gy, b.n, "ay");
-    expect_close(rz, gz, b.n, "az");
+    for (const double alpha : {0.0, 0.05}) {  // without, and with artificial viscosity and stress
+      const kernels::MomentumStage::Params prm{kernel, b.h, 1e-3, alpha, 50.0, 4 * alpha, b.h};
+      kernels::momentum_ref(in, {rx.data(), ry.data(), rz.data()}, list().view(), prm);
+      kernels::momentum_simd(in, {gx.data(), gy.data(), gz.data()}, list().view(), prm, GetParam());
+      expect_close(rx, gx, b.n, "ax");
+      expect_close(ry, gy, b.n, "ay");
+      expect_close(rz, gz, b.n, "az");
+    }
     for (Index i = 0; i < b.n; ++i) {
       if (b.kind[i] != 0) {
         ASSERT_EQ(gx[i], 0) << "non-fluid rows get a = 0";
