@@ -142,6 +142,15 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
 }
 
 // ---------------------------------------------------------------- pass B: E20, E21, E22, E16
+/// Strict order of two particles by position (x, then y, then z); s < 0 (none yet) comes last.
+/// The E16 tie rule: it does not depend on the particle order, so neither on the rank layout.
+inline bool position_less(const ColourGradientStage::In& in, Index j, Index s) {
+  if (s < 0) return true;
+  if (in.x[j] != in.x[s]) return in.x[j] < in.x[s];
+  if (in.y[j] != in.y[s]) return in.y[j] < in.y[s];
+  return in.z[j] < in.z[s];
+}
+
 template <KernelKind K>
 void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
                           const PairListView& list, const ColourGradientStage::Params& prm) {
@@ -173,8 +182,8 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
       Pair p;
       if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
       const bool fluid_j = in.kind[j] == kind_fluid;
-      if (fluid_j && in.surface[j] && (p.r2 < s_r2 || (p.r2 == s_r2 && j < s))) {
-        s = j;  // ties broken by index: independent of the order and padding of the row
+      if (fluid_j && in.surface[j] && (p.r2 < s_r2 || (p.r2 == s_r2 && position_less(in, j, s)))) {
+        s = j;  // ties broken by position: independent of the row, the particle order and the rank layout
         s_r2 = p.r2;
       }
       if (p.r2 == 0) continue;

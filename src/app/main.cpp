@@ -14,11 +14,13 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <omp.h>
+#include <optional>
 
 #include "analysis/jet_monitor.hpp"
 #include "analysis/summary.hpp"
 #include "core/error.hpp"
 #include "core/progress.hpp"
+#include "decomp/comm.hpp"
 #include "integrator/simulation.hpp"
 #include "io/checkpoint.hpp"
 #include "io/snapshot.hpp"
@@ -52,10 +54,11 @@ std::string info_text() {
       "precision   {}\n"
       "simd        {} (JETSPH_SIMD_ARCHS={})\n"
       "openmp      {} threads available (spec {})\n"
+      "ranks       {} MPI rank(s) x {} OpenMP threads\n"
       "mpi         {} (domain decomposition {})\n"
       "hdf5        {} (parallel build)\n",
       build::version, build::git_hash, build::build_type, build::compiler, real_name, simd_arch(),
-      build::simd_archs, omp_get_max_threads(), _OPENMP, build::mpi_version,
+      build::simd_archs, omp_get_max_threads(), _OPENMP, decomp::size(), omp_get_max_threads(), build::mpi_version,
 #if defined(JETSPH_WITH_MPI)
       "on",
 #else
@@ -173,7 +176,10 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   const fs::path ckpt_dir = fs::path(out_dir) / p.checkpoint.dir;
   io::CheckpointWriter checkpoints(ckpt_dir, p.checkpoint.keep, ckpt_attributes);
   fs::path last_checkpoint;
+  if (decomp::parallel() && (p.checkpoint.every_steps > 0 || p.checkpoint.every_wall_s > 0 || p.checkpoint.at_end))
+    throw InputError(scene_path, 0, "checkpoint", "checkpoints are not available with several MPI ranks yet");
   auto write_checkpoint = [&](const char* why) {
+    if (decomp::parallel()) throw RunError("checkpoints are not available with several MPI ranks yet");
     ScopedTimer t(sim.timers(), sim.timers().id("checkpoint"));
     last_checkpoint = checkpoints.write(sim);
     if (!quiet || std::string_view(why) != "periodic")
@@ -190,7 +196,10 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   analysis::RunStats stats(run_info);
   sim.add_observer(&stats);
   std::unique_ptr<analysis::JetMonitor> monitor;
-  if (p.analysis) {
+  if (p.analysis && decomp::parallel()) {
+    // The jet monitor (droplets across slabs) is not distributed yet: runs with several ranks skip it.
+    fmt::print("analysis     off: [analysis] is not available with {} MPI ranks yet\n", decomp::size());
+  } else if (p.analysis) {
     monitor = std::make_unique<analysis::JetMonitor>(*p.analysis, p.jet, fs::path(out_dir));
     sim.add_observer(monitor.get());
   }
@@ -203,7 +212,7 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   auto after_step = [&](integrator::Simulation& s) {
     std::error_code ec;
     stop_by_file = fs::exists(stop_file, ec);
-    const bool stop = stop_by_file || g_stop_signal.load(std::memory_order_relaxed) != 0;
+    const bool stop = decomp::any(stop_by_file || g_stop_signal.load(std::memory_order_relaxed) != 0);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_wall).count();
     const bool due = (cs.every_steps > 0 && s.steps() % cs.every_steps == 0) || (cs.every_wall_s > 0 && wall >= cs.every_wall_s);
     if (stop || due) {
@@ -246,9 +255,9 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   if (cs.at_end) write_checkpoint("end of run");
   const double wall = progress.elapsed();
   const auto d = sim.diagnostics();
-  const auto& mb = sim.mass_budget();
+  const auto mb = sim.global_mass_budget();
   fmt::print("\nstages ({} steps, {:.3f} s wall, {:.3g} particle-steps/s)\n{}", sim.steps(), wall,
-             wall > 0 ? double(sim.steps()) * double(sim.store().n_local()) / wall : 0.0,
+             wall > 0 ? double(sim.steps()) * double(d.n_fluid + d.n_wall + d.n_buffer) / wall : 0.0,
              sim.timers().table(wall));
   fmt::print("final        t = {:.6e} s, {} fluid particles, max |v| = {:.4g} m/s, rho in [{:.6g}, {:.6g}]\n",
              sim.time(), d.n_fluid, d.max_speed, d.rho_min, d.rho_max);
@@ -256,7 +265,7 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
              mb.initial, mb.added, mb.removed, d.mass_fluid,
              mb.initial > 0 ? (mb.initial + mb.added - mb.removed - d.mass_fluid) / mb.initial : 0.0);
   const auto summary = analysis::make_summary(stats.info(), monitor.get(), analysis::shared_dir());
-  analysis::write_summary(fs::path(out_dir), summary);
+  if (decomp::rank() == 0) analysis::write_summary(fs::path(out_dir), summary);
   fmt::print("summary      {}\n", (fs::absolute(out_dir) / "summary.md").string());
   return 0;
 }
@@ -356,6 +365,13 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   if (!shared.empty()) setenv("JETSPH_SHARED_DIR", shared.c_str(), 1);  // read by analysis::shared_dir()
+  // MPI for the commands that run (and info, to show the layout); rank 0 alone prints to stdout.
+  std::optional<decomp::Session> mpi;
+  if (app.got_subcommand("run") || app.got_subcommand(restart) || app.got_subcommand("info")) mpi.emplace(&argc, &argv);
+  if (decomp::rank() > 0) {
+    quiet = true;
+    if (!std::freopen("/dev/null", "w", stdout)) return 4;
+  }
   try {
     if (app.got_subcommand("info")) {
       fmt::print("{}", info_text());

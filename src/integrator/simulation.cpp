@@ -6,10 +6,13 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <omp.h>
+#include <span>
 
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "decomp/comm.hpp"
 #include "geometry/blocks.hpp"
 #include "geometry/nozzle.hpp"
 #include "io/snapshot.hpp"
@@ -69,6 +72,7 @@ Simulation::Simulation(scene::Scene& scene)
       box_(read_box(scene)),
       effects_(physics::make_effects(scene, model_)),
       store_([&](std::string_view owner) { return physics::effect_enabled(scene, owner); }) {
+  const decomp::Params decomp_params = decomp::Params::from_scene(scene);
   for (const auto& e : effects_) {
     walls_on_ = walls_on_ || e->name() == "walls";
     body_max_ += e->max_body_acceleration();  // E33: b_max = |g| + A0 (2πF)²
@@ -129,13 +133,18 @@ Simulation::Simulation(scene::Scene& scene)
                                                        model_.dt_fixed, stable_dt()));
 
   search_ = std::make_unique<neighbours::NeighbourSearch>(
-      neighbours::Params{model_.support, model_.skin, 1, true}, box_);
+      neighbours::Params{model_.support, model_.skin, 1, true, true}, box_);  // rows by id: any rank layout, same sums
   {
     auto ctx = context();
     for (auto& e : effects_) e->initialise(ctx);
   }
+  // Every rank has built the whole geometry (and the effects initialised it: inflow streamlines
+  // see every buffer particle); each keeps its slab. The budget is per rank from here on.
+  decomp_ = std::make_unique<decomp::Decomposition>(decomp_params, box_);
+  decomp_->partition_replicated(store_);
+  search_->set_halo(decomp_.get());
   for (Index i = 0; i < store_.n_local(); ++i)
-    if (kind[i] == kFluid) budget_.initial += store_.m()[i];
+    if (store_.kind()[i] == kFluid) budget_.initial += store_.m()[i];
 }
 
 Simulation::~Simulation() = default;
@@ -148,6 +157,7 @@ void Simulation::schema(scene::Scene& scene) {
   geometry::read_blocks(scene);
   geometry::read_nozzle(scene, 0.0);
   read_max_particles(scene);
+  decomp::Params::from_scene(scene);
 }
 
 physics::StepContext Simulation::context() {
@@ -173,6 +183,7 @@ Simulation::DtBounds Simulation::dt_bounds() const {
   for (Index i = 0; i < n; ++i)
     if (kind[i] == kFluid)
       vmax2 = std::max(vmax2, double(v.x[i]) * v.x[i] + double(v.y[i]) * v.y[i] + double(v.z[i]) * v.z[i]);
+  vmax2 = decomp::max(vmax2);  // one Δt for all ranks
   const double vm = std::max(model_.v_ref, std::sqrt(vmax2));
   const double h = model_.h;
   DtBounds b{model_.cfl_acoustic * h / (model_.eos.cs + vm), inf,
@@ -212,6 +223,9 @@ void Simulation::rebuild_lists() {
     auto ctx = context();
     for (auto& e : effects_) e->insert_particles(ctx, budget_);
   }
+  // Periodic wrap first, so that each particle goes to the slab its wrapped position lies in.
+  search_->wrap_positions(store_);
+  decomp_->migrate(store_);
   search_->rebuild(store_);
 }
 
@@ -307,7 +321,11 @@ void Simulation::check_state(const char* stage) const {
     const bool too_light = rho[i] < lo && wsum[i] >= half_bulk;
     if (!finite(i) || !(rho[i] <= hi) || too_light) bad = std::max(bad, i);
   }
-  if (bad < 0) return;
+  if (!decomp::any(bad >= 0)) return;
+  if (bad < 0)  // the culprit is on another rank, which reports it
+    throw BlowUpError(fmt::format("blow-up at step {} t = {:.9e} s on another rank (this is rank {})", step_, time_,
+                                  decomp::rank()),
+                      "", step_, time_);
   const std::string check =
       !finite(bad) ? "non-finite position, velocity, acceleration or pressure"
       : !(rho[bad] <= hi)
@@ -413,7 +431,7 @@ void Simulation::step() {
     auto ctx = context();
     for (auto& e : effects_) e->after_drift(ctx, budget_);
   }
-  if (search_->needs_rebuild(s)) {  // displacement > skin/2, or the particle set changed
+  if (decomp::any(search_->needs_rebuild(s))) {  // displacement > skin/2, or the particle set changed (any rank)
     rebuild_lists();
   } else {
     ScopedTimer t(timers_, timers_.id("ghosts"));
@@ -515,6 +533,14 @@ void Simulation::restore(const SavedState& st) {
   search_->update_ghosts(store_, particles::HALO);
 }
 
+physics::MassBudget Simulation::global_mass_budget() const {
+  std::array<double, 3> m{budget_.initial, budget_.added, budget_.removed};
+  decomp::sum(std::span<double>(m));
+  std::array<long long, 2> n{budget_.n_added, budget_.n_removed};
+  decomp::sum(std::span<long long>(n));
+  return physics::MassBudget{m[0], m[1], m[2], n[0], n[1]};
+}
+
 Diagnostics Simulation::diagnostics() {
   Diagnostics d;
   auto& s = store_;
@@ -537,6 +563,15 @@ Diagnostics Simulation::diagnostics() {
     rmin = std::min(rmin, double(rho[i]));
     rmax = std::max(rmax, double(rho[i]));
   }
+  {  // over all ranks
+    std::array<double, 2> sums{mass, ke};
+    decomp::sum(std::span<double>(sums));
+    mass = sums[0], ke = sums[1];
+    std::array<long long, 3> counts{nf, nw, nb};
+    decomp::sum(std::span<long long>(counts));
+    nf = counts[0], nw = counts[1], nb = counts[2];
+    vmax = decomp::max(vmax), rmax = decomp::max(rmax), rmin = decomp::min(rmin);
+  }
   d.n_fluid = nf, d.n_wall = nw, d.n_buffer = nb;
   d.mass_fluid = mass, d.kinetic_energy = ke, d.max_speed = vmax;
   d.rho_min = nf ? rmin : 0, d.rho_max = nf ? rmax : 0;
@@ -552,18 +587,23 @@ std::string Simulation::describe() const {
     const auto k = static_cast<Kind>(s.kind()[i]);
     (k == Kind::fluid ? nf : k == Kind::wall ? nw : nb) += 1;
   }
+  std::array<long long, 3> counts{nf, nw, nb};
+  decomp::sum(std::span<long long>(counts));
+  nf = counts[0], nw = counts[1], nb = counts[2];
   return fmt::format(
       "resolution   dx = {:.4g} m, h = {:.4g} m, R_c = {:.4g} m, skin = {:.4g} m, kernel {}\n"
       "lattice sum  S~ = {:.6f}, particle mass m = {:.6g} kg\n"
       "fluid        rho0 = {:g} kg/m^3, mu = {:g} Pa s, c_s = {:.4g} m/s, gamma = {:g}\n"
       "time step    {:.4g} s ({}), end time {:.4g} s\n"
       "effects      {}\n"
-      "particles    {} fluid, {} wall, {} buffer ({} total)\n",
+      "particles    {} fluid, {} wall, {} buffer ({} total)\n"
+      "ranks        {} x {} OpenMP threads; {}\n",
       model_.dx, model_.h, model_.support, model_.skin, kernels::kernel_name(model_.kernel), model_.lattice_sum,
       model_.mass, model_.eos.rho0, model_.mu, model_.eos.cs, model_.eos.gamma,
       model_.dt_fixed > 0 ? model_.dt_fixed : stable_dt(),
       model_.dt_fixed > 0 ? std::string("fixed") : fmt::format("E33, {} bound", dt_bounds().limiting()), run_.end_time,
-      names.empty() ? "none" : names, nf, nw, nb, s.n_local());
+      names.empty() ? "none" : names, nf, nw, nb, nf + nw + nb, decomp_->ranks(), omp_get_max_threads(),
+      decomp_->balance().describe());
 }
 
 }  // namespace jetsph::integrator

@@ -13,6 +13,7 @@
 
 #include "core/progress.hpp"
 #include "core/timers.hpp"
+#include "decomp/decomposition.hpp"
 #include "integrator/observer.hpp"
 #include "neighbours/neighbour_search.hpp"
 #include "particles/particle_store.hpp"
@@ -51,7 +52,7 @@ struct SavedState {
   long long snapshots = 0;    // snapshots written so far (the writer numbers on from here)
 };
 
-/// Diagnostics of the current state (progress, summaries, tests).
+/// Diagnostics of the current state (progress, summaries, tests), over all ranks.
 struct Diagnostics {
   long long n_fluid = 0, n_wall = 0, n_buffer = 0;
   double mass_fluid = 0;          // [kg]
@@ -110,7 +111,12 @@ class Simulation {
   neighbours::NeighbourSearch& search() { return *search_; }
   const physics::Model& model() const { return model_; }
   const RunParams& run_params() const { return run_; }
+  /// This rank's part of the mass budget (the whole budget with one rank).
   const physics::MassBudget& mass_budget() const { return budget_; }
+  /// The budget summed over ranks (collective).
+  physics::MassBudget global_mass_budget() const;
+  /// The slabs of the MPI ranks (one slab, no halo with one rank).
+  const decomp::Decomposition& decomposition() const { return *decomp_; }
   const std::vector<std::unique_ptr<physics::Effect>>& effects() const { return effects_; }
   StageTimers& timers() { return timers_; }
   /// Multi-line description of the set-up (resolution, c_s, Δt bounds, effects, particles).
@@ -129,6 +135,7 @@ class Simulation {
   std::vector<std::unique_ptr<physics::Effect>> effects_;
   particles::ParticleStore store_;
   std::unique_ptr<neighbours::NeighbourSearch> search_;
+  std::unique_ptr<decomp::Decomposition> decomp_;
   physics::MassBudget budget_;
   StageTimers timers_;
   std::vector<Observer*> observers_;

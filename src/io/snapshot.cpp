@@ -11,11 +11,12 @@
 /// A field is written when it is allocated and flagged OUT, or named in extra_fields (an
 /// extra field whose owner effect is off is skipped: the scene decides what exists).
 ///
-/// Serial today: every dataset goes through write_dataset() with a Slab (global rows, this
-/// process's offset and count), and the file is opened with file_access_plist() and written with
-/// transfer_plist(). An MPI build sets H5Pset_fapl_mpio / H5Pset_dxpl_mpio(COLLECTIVE) there and
-/// lets local_slab() return the rank's offset (exclusive prefix sum of n_local); filtered datasets
-/// then need collective writes (deps-notes.md "HDF5"), and only rank 0 writes series.xmf.
+/// Every dataset goes through write_dataset() with a Slab (global rows, this process's offset and
+/// count), and the file is opened with file_access_plist() and written with transfer_plist(). With
+/// several MPI ranks those set H5Pset_fapl_mpio / H5Pset_dxpl_mpio(COLLECTIVE) and local_slab()
+/// returns the rank's offset (exclusive prefix sum of n_local): one file per snapshot, written
+/// collectively (filtered datasets need collective writes, deps-notes.md "HDF5"), rows in rank
+/// order, the same layout as a serial file; only rank 0 renames it and writes series.xmf.
 #include "io/snapshot.hpp"
 
 #include <fmt/format.h>
@@ -29,6 +30,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "decomp/comm.hpp"
 #include "io/hdf5_handle.hpp"
 #include "io/snapshot_reader.hpp"
 #include "jetsph/build_info.hpp"
@@ -49,16 +51,26 @@ struct Slab {
 };
 
 Slab local_slab(Index n_local) {
-  const auto n = static_cast<hsize_t>(n_local);
-  return {n, 0, n};
+  const auto n = static_cast<long long>(n_local);
+  return {static_cast<hsize_t>(decomp::sum(n)), static_cast<hsize_t>(decomp::exscan(n)), static_cast<hsize_t>(n)};
 }
 
 h5::Handle file_access_plist(const std::string& file) {
-  return {H5Pcreate(H5P_FILE_ACCESS), H5Pclose, file, "creating the file-access property list"};
+  h5::Handle fapl{H5Pcreate(H5P_FILE_ACCESS), H5Pclose, file, "creating the file-access property list"};
+#if defined(JETSPH_WITH_MPI)
+  if (decomp::parallel())
+    h5::check(H5Pset_fapl_mpio(fapl, MPI_COMM_WORLD, MPI_INFO_NULL), file, "H5Pset_fapl_mpio");
+#endif
+  return fapl;
 }
 
 h5::Handle transfer_plist(const std::string& file) {
-  return {H5Pcreate(H5P_DATASET_XFER), H5Pclose, file, "creating the transfer property list"};
+  h5::Handle dxpl{H5Pcreate(H5P_DATASET_XFER), H5Pclose, file, "creating the transfer property list"};
+#if defined(JETSPH_WITH_MPI)
+  if (decomp::parallel())
+    h5::check(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), file, "H5Pset_dxpl_mpio");
+#endif
+  return dxpl;
 }
 
 /// Storage order of a Sym3 field's components in the N x 6 dataset (indices into
@@ -349,14 +361,17 @@ SnapshotWriter::Entry SnapshotWriter::write_to(particles::ParticleStore& store, 
     h5file.close(file, "H5Fclose");
   } catch (...) {
     std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
+    if (decomp::rank() == 0) std::filesystem::remove(tmp, ignored);
     throw;
   }
-  std::filesystem::rename(tmp, path);
+  decomp::barrier();  // every rank has closed the file
+  if (decomp::rank() == 0) std::filesystem::rename(tmp, path);
+  decomp::barrier();
   return entry;
 }
 
 void SnapshotWriter::write_xdmf() const {
+  if (decomp::rank() != 0) return;
   const std::filesystem::path path = dir_ / "series.xmf";
   const std::filesystem::path tmp = dir_ / "series.xmf.tmp";
   std::string xml =

@@ -244,20 +244,23 @@ void NeighbourSearch::sort_locals(ParticleStore& store, const CellGrid& grid) {
 }
 
 void NeighbourSearch::make_ghosts(ParticleStore& store) {
-  const Index n = store.n_local();
   const double r_l = list_radius();
+  // Ghosts from other ranks first; they are image sources like the locals.
+  n_remote_ = halo_ ? halo_->build(store, r_l) : 0;
+  const int halo_axis = halo_ ? halo_->cut_axis() : -1;
+  const Index n = store.n_local() + n_remote_;  // image sources
   ghost_src_.clear();
   ghost_shift_.clear();
   for (int a = 0; a < 3; ++a) {
-    if (!box_.periodic[a]) continue;
+    if (!box_.periodic[a] || a == halo_axis) continue;  // the halo images across its own cut axis
     const Real* x = store.real(Field::r, a);
     const double lo = box_.lo[a], hi = box_.hi[a], length = hi - lo;
-    // Images of the locals and of the images made on earlier axes (edges get 3, corners 7).
+    // Images of the sources and of the images made on earlier axes (edges get 3, corners 7).
     const std::size_t candidates = static_cast<std::size_t>(n) + ghost_src_.size();
     for (std::size_t k = 0; k < candidates; ++k) {
-      const bool local = k < static_cast<std::size_t>(n);
-      const Index src = local ? static_cast<Index>(k) : ghost_src_[k - n];
-      const std::array<Real, 3> shift = local ? std::array<Real, 3>{0, 0, 0} : ghost_shift_[k - n];
+      const bool source = k < static_cast<std::size_t>(n);
+      const Index src = source ? static_cast<Index>(k) : ghost_src_[k - n];
+      const std::array<Real, 3> shift = source ? std::array<Real, 3>{0, 0, 0} : ghost_shift_[k - n];
       const double xa = double(x[src]) + shift[a];
       for (const double s : {xa < lo + r_l ? length : 0.0, xa >= hi - r_l ? -length : 0.0}) {
         if (s == 0) continue;
@@ -268,8 +271,8 @@ void NeighbourSearch::make_ghosts(ParticleStore& store) {
       }
     }
   }
-  store.set_ghost_count(static_cast<Index>(ghost_src_.size()));
-  update_ghosts(store, particles::HALO);
+  store.set_ghost_count(n_remote_ + static_cast<Index>(ghost_src_.size()));
+  copy_images(store, particles::HALO);
 }
 
 void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
@@ -299,6 +302,8 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   // Pass 2: fill, sort a row only if the walk did not already give ascending j, pad with the dummy.
   neighbours_.resize(static_cast<std::size_t>(offsets_[n]));
   const Index dummy = store.dummy();
+  const std::int64_t* id = store.id();
+  const bool by_id = params_.rows_by_id;
 #pragma omp parallel
   {
     StencilWalk walk(grid, buckets, r, pos, list_radius());
@@ -307,7 +312,10 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
       const std::span<const Index> found = walk.collect(i, cell[i]);
       Index* row = neighbours_.data() + offsets_[i];
       Index* out = std::copy(found.begin(), found.end(), row);
-      if (!std::is_sorted(row, out)) std::sort(row, out);
+      if (by_id)
+        std::sort(row, out, [id](Index p, Index q) { return id[p] < id[q] || (id[p] == id[q] && p < q); });
+      else if (!std::is_sorted(row, out))
+        std::sort(row, out);
       std::fill(out, neighbours_.data() + offsets_[i + 1], dummy);
     }
   }
@@ -357,14 +365,12 @@ void NeighbourSearch::wrap_positions(ParticleStore& store) const {
   }
 }
 
-void NeighbourSearch::update_ghosts(ParticleStore& store, unsigned flags) const {
-  if (store.n_ghost() != static_cast<Index>(ghost_src_.size()))
-    throw std::logic_error("update_ghosts: the store's ghosts are not those of the last rebuild");
-  const Index n = store.n_local(), n_ghost = store.n_ghost();
+void NeighbourSearch::copy_images(ParticleStore& store, unsigned flags) const {
+  const Index first = store.n_local() + n_remote_, n_image = static_cast<Index>(ghost_src_.size());
   const particles::VecPtr r = store.r();
 #pragma omp parallel for schedule(static)
-  for (Index k = 0; k < n_ghost; ++k) {
-    const Index g = n + k, src = ghost_src_[k];
+  for (Index k = 0; k < n_image; ++k) {
+    const Index g = first + k, src = ghost_src_[k];
     store.copy_particle(src, g, flags);
     r.x[g] = r.x[src] + ghost_shift_[k][0];
     r.y[g] = r.y[src] + ghost_shift_[k][1];
@@ -372,13 +378,21 @@ void NeighbourSearch::update_ghosts(ParticleStore& store, unsigned flags) const 
   }
 }
 
+void NeighbourSearch::update_ghosts(ParticleStore& store, unsigned flags) const {
+  if (store.n_ghost() != n_remote_ + static_cast<Index>(ghost_src_.size()))
+    throw std::logic_error("update_ghosts: the store's ghosts are not those of the last rebuild");
+  if (halo_) halo_->update(store, flags);  // received ghosts first: images may copy them
+  copy_images(store, flags);
+}
+
 void NeighbourSearch::refresh_ghosts(ParticleStore& store, Field field) const {
-  if (store.n_ghost() != static_cast<Index>(ghost_src_.size()))
+  if (store.n_ghost() != n_remote_ + static_cast<Index>(ghost_src_.size()))
     throw std::logic_error("refresh_ghosts: the store's ghosts are not those of the last rebuild");
-  const Index n = store.n_local(), n_ghost = store.n_ghost();
+  if (halo_) halo_->refresh(store, field);  // one exchange per refreshed field
+  const Index first = store.n_local() + n_remote_, n_image = static_cast<Index>(ghost_src_.size());
   auto copy = [&](auto* values) {
 #pragma omp parallel for schedule(static)
-    for (Index k = 0; k < n_ghost; ++k) values[n + k] = values[ghost_src_[k]];
+    for (Index k = 0; k < n_image; ++k) values[first + k] = values[ghost_src_[k]];
   };
   const FieldType type = particles::info(field).type;
   if (type == FieldType::I) copy(store.i32(field));

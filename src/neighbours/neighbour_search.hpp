@@ -5,7 +5,8 @@
 /// + skin) and every SORT field is permuted; (2) periodic images of particles within support + skin
 /// of a periodic face are appended as ghosts (Kind and every HALO field copied, position shifted);
 /// (3) a full CSR list is built for every local particle over locals and ghosts: each j != i with
-/// r_ij < support + skin, rows padded with the dummy particle to a multiple of `lane`.
+/// r_ij < support + skin, in ascending j (or ascending id with rows_by_id), rows padded with the
+/// dummy particle to a multiple of `lane`.
 /// needs_rebuild() is true when the largest displacement since the last build exceeds skin/2.
 /// Between rebuilds update_ghosts() moves ghosts with their sources and copies fields to them.
 #pragma once
@@ -30,6 +31,10 @@ struct Params {
   double skin = 0;      // Verlet skin [m]; list radius = support + skin
   Index lane = 1;       // pad rows to a multiple of this (SIMD lane width)
   bool sort = true;     // reorder particles along the curve at each rebuild
+  /// Order each row by particle id (ties by index) instead of by index: every pair sum then runs
+  /// in an order that does not depend on the particle order, so any rank layout gives the same
+  /// sums, ties (nearest surface particle) included (decomp/decomposition.hpp).
+  bool rows_by_id = false;
 };
 
 struct Timings {             // wall-clock seconds of the parts of the last rebuild()
@@ -41,6 +46,24 @@ struct Timings {             // wall-clock seconds of the parts of the last rebu
 
 class CellGrid;
 
+/// Ghosts received from other ranks (decomp/decomposition.hpp implements it). They come first in
+/// the ghost range, [n_local, n_local + n_remote); periodic images follow and may image them.
+class Halo {
+ public:
+  virtual ~Halo() = default;
+  /// The axis whose cuts (and periodicity, if any) the halo handles; -1 when it is inactive (one
+  /// rank): then the search makes every periodic image itself, exactly as without a halo.
+  virtual int cut_axis() const = 0;
+  /// Drops the store's ghosts, receives every particle of other ranks (and shifted images across
+  /// a periodic cut axis) within `r_list` of this rank's slab, with every HALO field; returns their
+  /// number (the store then has that many ghosts).
+  virtual Index build(particles::ParticleStore& store, double r_list) = 0;
+  /// Positions and the fields with `flags` of the received ghosts, from their owners (one exchange).
+  virtual void update(particles::ParticleStore& store, unsigned flags) = 0;
+  /// One field of the received ghosts, from their owners (one exchange).
+  virtual void refresh(particles::ParticleStore& store, particles::Field field) = 0;
+};
+
 struct Stats {
   long long builds = 0;
   long long pairs = 0;        // listed pairs without padding, last build
@@ -51,6 +74,11 @@ struct Stats {
 class NeighbourSearch {
  public:
   NeighbourSearch(const Params& params, const Box& box);
+
+  /// Ghosts from other ranks (not owned; nullptr: none). Set before the first rebuild.
+  void set_halo(Halo* halo) { halo_ = halo; }
+  /// Number of ghosts received through the halo at the last build (they precede the images).
+  Index n_remote() const { return n_remote_; }
 
   /// Sort, ghosts, list. Drops and recreates the ghosts of `store`.
   void rebuild(particles::ParticleStore& store);
@@ -69,11 +97,12 @@ class NeighbourSearch {
   /// Morton key of each local particle's cell at the last build, in the store's order
   /// (non-decreasing); empty when params().sort is off.
   const std::vector<std::uint64_t>& keys() const { return keys_; }
-  /// For ghost g (index n_local + k), the shift from its source: r_g = r_src + shift [m].
+  /// For periodic image g (index n_local + n_remote() + k), the shift from its source: r_g = r_src + shift [m].
   const std::vector<std::array<Real, 3>>& ghost_shift() const { return ghost_shift_; }
   const Params& params() const { return params_; }
   const Box& box() const { return box_; }
-  /// For ghost g (index n_local + k), the local particle it images.
+  /// For periodic image g (index n_local + n_remote() + k), the particle it images (a local or a
+  /// received ghost).
   const std::vector<Index>& ghost_source() const { return ghost_src_; }
 
   /// Morton (Z-order) key interleaving 21 bits of each cell coordinate.
@@ -85,6 +114,7 @@ class NeighbourSearch {
   void sort_locals(particles::ParticleStore& store, const CellGrid& grid);
   void make_ghosts(particles::ParticleStore& store);
   void build_list(particles::ParticleStore& store, const CellGrid& grid);
+  void copy_images(particles::ParticleStore& store, unsigned flags) const;
 
   Params params_;
   Box box_;
@@ -93,6 +123,8 @@ class NeighbourSearch {
   std::vector<std::uint64_t> keys_;
   Index built_locals_ = 0;  // store shape at the last build: a different one needs a rebuild
   Index built_ghosts_ = 0;
+  Halo* halo_ = nullptr;
+  Index n_remote_ = 0;
   std::vector<Index> ghost_src_;
   std::vector<std::array<Real, 3>> ghost_shift_;
   AlignedVector<Index> offsets_, neighbours_;

@@ -2,6 +2,7 @@
 #include "physics/inflow/inflow.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <set>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "decomp/comm.hpp"
 #include "io/state_io.hpp"
 #include "scene/scene.hpp"
 
@@ -105,13 +107,27 @@ void Inflow::after_drift(StepContext& ctx, MassBudget& budget) {
 }
 
 void Inflow::insert_particles(StepContext& ctx, MassBudget&) {
-  if (pending_.empty()) return;
+  // Ids of the new particles: next_id + the seed's place among all ranks' seeds ordered by
+  // (x, y, z, vz, t), so that they do not depend on the particle order or the rank layout.
+  const std::size_t n_mine = pending_.size();
+  std::vector<double> mine;
+  mine.reserve(5 * n_mine);
+  for (const Seed& sd : pending_) mine.insert(mine.end(), {sd.x, sd.y, sd.z, sd.vz, sd.t});
+  const std::vector<double> all = decomp::allgatherv(mine);
+  if (all.empty()) return;
+  using Row = std::array<double, 5>;
+  std::vector<Row> rows(all.size() / 5);
+  for (std::size_t k = 0; k < rows.size(); ++k) std::copy_n(all.begin() + 5 * k, 5, rows[k].begin());
+  std::sort(rows.begin(), rows.end());
   auto& s = ctx.store;
-  const Index first = s.append_local(static_cast<Index>(pending_.size()));
+  const ParticleId first_id = s.next_id();
+  const Index first = s.append_local(static_cast<Index>(n_mine));
   const auto r = s.r(), v = s.v(), rb = s.r_build();
-  for (std::size_t k = 0; k < pending_.size(); ++k) {
+  for (std::size_t k = 0; k < n_mine; ++k) {
     const Seed& sd = pending_[k];
     const Index i = first + static_cast<Index>(k);
+    const Row key{sd.x, sd.y, sd.z, sd.vz, sd.t};
+    s.id()[i] = first_id + static_cast<ParticleId>(std::lower_bound(rows.begin(), rows.end(), key) - rows.begin());
     r.x[i] = rb.x[i] = Real(sd.x);
     r.y[i] = rb.y[i] = Real(sd.y);
     r.z[i] = rb.z[i] = Real(sd.z + sd.vz * (ctx.time - sd.t));  // where it would be had it been created on time
@@ -121,6 +137,7 @@ void Inflow::insert_particles(StepContext& ctx, MassBudget&) {
     s.rho()[i] = Real(ctx.model.eos.rho0);
     s.kind()[i] = kBuffer;
   }
+  s.set_next_id(first_id + static_cast<ParticleId>(rows.size()));  // the same on every rank
   pending_.clear();
 }
 

@@ -1,0 +1,51 @@
+/// @file comm.hpp
+/// The few collective operations jetsph needs over MPI_COMM_WORLD (STYLE.md "src/decomp"). In a
+/// serial build (no JETSPH_WITH_MPI), or in an MPI build whose MPI_Init was never called (unit
+/// tests, `jetsph check`), there is one rank and every reduction returns its argument: the same
+/// code path runs with size() == 1 and needs no MPI at run time.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace jetsph::decomp {
+
+/// MPI_Init_thread (FUNNELED) on construction, MPI_Finalize on destruction (MPI build only).
+class Session {
+ public:
+  Session(int* argc, char*** argv);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+ private:
+  bool owns_ = false;
+};
+
+int rank();
+int size();
+inline bool parallel() { return size() > 1; }
+
+double sum(double x);
+long long sum(long long x);
+double max(double x);
+double min(double x);
+long long max(long long x);
+bool any(bool x);
+/// Element-wise sum over ranks, in place.
+void sum(std::span<double> x);
+void sum(std::span<long long> x);
+/// Exclusive prefix sum over ranks (0 on rank 0).
+long long exscan(long long x);
+/// Every rank's value, in rank order.
+std::vector<long long> allgather(long long x);
+/// Concatenation over ranks, in rank order (every rank gets all of it).
+std::vector<double> allgatherv(std::span<const double> x);
+/// Byte exchange: send[counts[q]] to rank q (displacements = prefix sums); returns what each rank
+/// sent here, concatenated in rank order, with the per-rank byte counts in recv_counts.
+std::vector<std::byte> alltoallv(std::span<const std::byte> send, std::span<const long long> send_counts,
+                                 std::vector<long long>& recv_counts);
+void barrier();
+
+}  // namespace jetsph::decomp
