@@ -32,3 +32,11 @@ foreach(script ${_py})
   add_test(NAME ${_name} COMMAND ${JETSPH_PYTHON} ${script})
   set_tests_properties(${_name} PROPERTIES LABELS "unit" ENVIRONMENT "${JETSPH_TEST_ENV}" TIMEOUT 600)
 endforeach()
+
+# MPI decomposition (label mpi): only in a build with JETSPH_ENABLE_MPI. Runs mpirun itself (up to
+# 4 ranks, --oversubscribe); root may run Open MPI only in the tests' environment (deps-notes.md).
+if(JETSPH_ENABLE_MPI)
+  add_test(NAME test_mpi COMMAND ${JETSPH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi.py)
+  set_tests_properties(test_mpi PROPERTIES LABELS "mpi" TIMEOUT 900 PROCESSORS 2
+    ENVIRONMENT "${JETSPH_TEST_ENV};JETSPH_MPIEXEC=${MPIEXEC_EXECUTABLE};OMPI_MCA_pml=ob1;OMPI_MCA_btl=self,vader")
+endif()
