@@ -259,6 +259,8 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   fmt::print("\nstages ({} steps, {:.3f} s wall, {:.3g} particle-steps/s)\n{}", sim.steps(), wall,
              wall > 0 ? double(sim.steps()) * double(d.n_fluid + d.n_wall + d.n_buffer) / wall : 0.0,
              sim.timers().table(wall));
+  fmt::print("ranks        {} x {} threads; {}\n", decomp::size(), omp_get_max_threads(),
+             sim.decomposition().balance().describe());
   fmt::print("final        t = {:.6e} s, {} fluid particles, max |v| = {:.4g} m/s, rho in [{:.6g}, {:.6g}]\n",
              sim.time(), d.n_fluid, d.max_speed, d.rho_min, d.rho_max);
   fmt::print("mass budget  initial {:.6e} kg, added {:.3e}, removed {:.3e}, now {:.6e} (closure {:.2e})\n",
