@@ -129,6 +129,15 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
 // 1 for a flagged fluid particle, j as a Real (exact below 2^24 in float) for the E16 tie-break.
 RecordBuffer rec_b;
 
+/// The reference's E16 tie rule (surface_ref.cpp position_less): j before s by position; s < 0
+/// (none yet) comes last.
+inline bool position_before(const ColourGradientStage::In& in, Index j, Index s) {
+  if (s < 0) return true;
+  if (in.x[j] != in.x[s]) return in.x[j] < in.x[s];
+  if (in.y[j] != in.y[s]) return in.y[j] < in.y[s];
+  return in.z[j] < in.z[s];
+}
+
 template <KernelKind K, bool Literal>
 void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
                          const PairListView& list, const ColourGradientStage::Params& prm) {
@@ -168,7 +177,9 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
     const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]), ci(in.colour[i]);
     const B inv_ci(Literal ? Real(1) / in.colour[i] : Real(0));
     B gx = zero, gy = zero, gz = zero, lx = zero, ly = zero, lz = zero;
-    B best_r2 = inf, best_j = no_index;  // E16 per lane: nearest flagged j, ties by index
+    // E16 per lane: nearest flagged j, ties broken by position (x, then y, then z) as in the
+    // reference, so the choice depends neither on the particle order nor on the rank layout.
+    B best_r2 = inf, best_j = no_index, best_x = zero, best_y = zero, best_z = zero;
     const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
       B xj, yj, zj, v0, cj, sj, jr, inv_cj;
@@ -177,9 +188,13 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB in_rc = r2 < rc2;
-      const BB cand = in_rc & (sj > zero) & ((r2 < best_r2) | ((r2 == best_r2) & (jr < best_j)));
+      const BB before = (xj < best_x) | ((xj == best_x) & ((yj < best_y) | ((yj == best_y) & (zj < best_z))));
+      const BB cand = in_rc & (sj > zero) & ((r2 < best_r2) | ((r2 == best_r2) & before));
       best_r2 = xsimd::select(cand, r2, best_r2);
       best_j = xsimd::select(cand, jr, best_j);
+      best_x = xsimd::select(cand, xj, best_x);
+      best_y = xsimd::select(cand, yj, best_y);
+      best_z = xsimd::select(cand, zj, best_z);
       const B rinv = rsqrt_nr(floor_r2(r2));
       const B dwr = xsimd::select(in_rc & (r2 > zero), v0 * ker.dW(r2 * rinv) * rinv, zero);
       const B sc = (cj - ci) * dwr;  // E20
@@ -196,7 +211,7 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
     for (int l = 0; l < W; ++l) {
       const Index j = Index(lj.v[l]);
       const double r2 = lr2.v[l];
-      if (r2 < s_r2 || (r2 == s_r2 && r2 != std::numeric_limits<double>::infinity() && j < s)) {
+      if (r2 < s_r2 || (r2 == s_r2 && r2 != std::numeric_limits<double>::infinity() && position_before(in, j, s))) {
         s = j;
         s_r2 = r2;
       }
