@@ -1,9 +1,9 @@
 # jetsph — thin wrapper over CMake presets. Quick start (Debian 12, as root):
-#   make run    install what is missing, configure, build release, run the default scene
+#   make run    install what is missing, configure, build jetsph, run the quick jet (cases/jet/quick.toml)
 #   make test   same set-up, then the whole ctest suite
 PRESET   ?= release
 BUILD    := build/$(PRESET)
-SCENE    ?= cases/small/dam_break.toml
+SCENE    ?= cases/jet/quick.toml
 OUT      ?= out/default
 JOBS     ?= $(shell nproc)
 # Open MPI refuses root without these; set here for the project's own runs, not in users' shells.
@@ -24,7 +24,9 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	cmake --build --preset $(PRESET) -j $(JOBS)
 
-run: build
+# Only the program: the tests and benchmarks are built by `make test` / `make bench`.
+run: configure
+	cmake --build --preset $(PRESET) -j $(JOBS) --target jetsph
 	$(BUILD)/jetsph run $(SCENE) --out $(OUT)
 	/usr/bin/python3 tools/plot_jet.py run $(OUT)
 

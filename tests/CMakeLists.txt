@@ -33,6 +33,14 @@ foreach(script ${_py})
   set_tests_properties(${_name} PROPERTIES LABELS "unit" ENVIRONMENT "${JETSPH_TEST_ENV}" TIMEOUT 600)
 endforeach()
 
+# The jet end to end (label jet, minutes): tests/jet/test_*.py run the jet scene, shortened.
+file(GLOB _jet CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/jet/test_*.py)
+foreach(script ${_jet})
+  get_filename_component(_name ${script} NAME_WE)
+  add_test(NAME ${_name} COMMAND ${JETSPH_PYTHON} ${script})
+  set_tests_properties(${_name} PROPERTIES LABELS "jet" ENVIRONMENT "${JETSPH_TEST_ENV}" TIMEOUT 900 PROCESSORS 2)
+endforeach()
+
 # MPI decomposition (label mpi): only in a build with JETSPH_ENABLE_MPI. Runs mpirun itself (up to
 # 4 ranks, --oversubscribe); root may run Open MPI only in the tests' environment (deps-notes.md).
 if(JETSPH_ENABLE_MPI)
