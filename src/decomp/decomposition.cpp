@@ -85,6 +85,9 @@ Params Params::from_scene(scene::Scene& scene) {
                            "cost of a wall or buffer particle relative to a fluid one, for the cuts");
   p.imbalance = t.get_real("imbalance", p.imbalance, "-", scene::Range::closed(1.0, 100.0),
                            "re-cut the slabs at a list rebuild when max/mean of the per-rank cost exceeds this");
+  p.rows_by_id = t.get_bool("rows_by_id", false,
+                            "neighbour rows in id order also on one rank (always with several ranks): the same "
+                            "round-off on any rank layout, at the cost of a sort per row and rebuild");
   return p;
 }
 

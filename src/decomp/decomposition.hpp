@@ -32,6 +32,10 @@ struct Params {
   int axis = 2;            // cut axis (z, the jet axis)
   double wall_cost = 0.5;  // cost of a wall/buffer particle relative to a fluid one [-]
   double imbalance = 1.1;  // re-cut when max/mean of the per-rank cost exceeds this [-]
+  /// Neighbour rows in ascending particle id, so sums run in the same order on any rank layout
+  /// (bitwise-equal results across layouts). Costs a sort per row at every list rebuild (≈ 20 % of
+  /// a jet step): on with more than one rank, or when asked (tests/mpi runs 1 rank with it too).
+  bool rows_by_id = false;
   static Params from_scene(scene::Scene& scene);
 };
 

@@ -140,7 +140,8 @@ Simulation::Simulation(scene::Scene& scene)
 
   search_ = std::make_unique<neighbours::NeighbourSearch>(
       neighbours::Params{model_.support, model_.skin,
-                         model_.kernels == kernels::Backend::simd ? kernels::simd_lane : Index(1), true, true},
+                         model_.kernels == kernels::Backend::simd ? kernels::simd_lane : Index(1), true,
+                         decomp_params.rows_by_id || decomp::size() > 1},
       box_);  // SIMD rows padded to whole registers of every compiled architecture; rows by id: any
               // rank layout gives the same sums
   {

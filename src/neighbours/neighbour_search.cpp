@@ -308,14 +308,18 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
 #pragma omp parallel
   {
     StencilWalk walk(grid, buckets, r, pos, list_radius());
+    std::vector<std::pair<std::int64_t, Index>> keyed;  // rows_by_id: (id, index), sorted without indirection
 #pragma omp for schedule(static)
     for (Index i = 0; i < n; ++i) {
       const std::span<const Index> found = walk.collect(i, cell[i]);
       Index* row = neighbours_.data() + offsets_[i];
       Index* out = std::copy(found.begin(), found.end(), row);
-      if (by_id)
-        std::sort(row, out, [id](Index p, Index q) { return id[p] < id[q] || (id[p] == id[q] && p < q); });
-      else if (!std::is_sorted(row, out))
+      if (by_id) {
+        keyed.clear();
+        for (const Index j : found) keyed.emplace_back(id[j], j);
+        std::sort(keyed.begin(), keyed.end());
+        for (std::size_t k = 0; k < keyed.size(); ++k) row[k] = keyed[k].second;
+      } else if (!std::is_sorted(row, out))
         std::sort(row, out);
       std::fill(out, neighbours_.data() + offsets_[i + 1], dummy);
     }

@@ -33,7 +33,8 @@ failures = []
 
 def run(scene, sets, ranks, out):
     cmd = [mpiexec, "--oversubscribe", "-np", str(ranks), binary, "run", os.path.join(source, scene), "--out", out,
-           "--quiet", "--threads", "1", "--set", "run.output_interval=0.0"]
+           "--quiet", "--threads", "1", "--set", "run.output_interval=0.0",
+           "--set", "decomposition.rows_by_id=true"]  # 1 rank sums in the order N ranks do
     for s in sets:
         cmd += ["--set", s]
     env = dict(os.environ, OMP_NUM_THREADS="1", OMP_WAIT_POLICY="PASSIVE")
