@@ -112,13 +112,11 @@ struct JetMonitor::Files {
 };
 
 namespace {
-std::FILE* open_csv(const std::filesystem::path& path, bool append, const char* header) {
-  std::FILE* f = std::fopen(path.c_str(), append ? "a" : "w");
+std::FILE* open_csv(const std::filesystem::path& path, const char* header) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw RunError(fmt::format("cannot open {} for writing", path.string()));
-  if (!append) {
-    fmt::print(f, "{}\n", header);
-    std::fflush(f);
-  }
+  fmt::print(f, "{}\n", header);
+  std::fflush(f);
   return f;
 }
 }  // namespace
@@ -131,21 +129,45 @@ JetMonitor::JetMonitor(const JetAnalysisParams& params, const JetSetup& setup, s
 
 JetMonitor::~JetMonitor() = default;
 
-void JetMonitor::open_files(bool append) {
+void JetMonitor::open_files() {
   files_.reset();
   if (dir_.empty()) return;
   std::filesystem::create_directories(dir_);
   auto f = std::make_unique<Files>();
-  f->breakup = open_csv(dir_ / "breakup.csv", append,
+  f->breakup = open_csv(dir_ / "breakup.csv",
                         "t_s,breakup_length_m,breakup_length_over_D,components,drops,satellites,"
                         "flying_particles,flying_fragments,nozzle_particles");
-  f->droplets = open_csv(dir_ / "droplets.csv", append,
+  f->droplets = open_csv(dir_ / "droplets.csv",
                          "serial,t_s,t_cross_s,t_born_s,n,d_v_um,d_box_um,satellite,counted,"
                          "centroid_z_m,v_z_ms,station_z_m");
-  f->flux = open_csv(dir_ / "exit_flux.csv", append, "t_s,volume_m3,flux_m3_per_s");
-  f->mass = open_csv(dir_ / "mass_budget.csv", append,
+  f->flux = open_csv(dir_ / "exit_flux.csv", "t_s,volume_m3,flux_m3_per_s");
+  f->mass = open_csv(dir_ / "mass_budget.csv",
                      "t_s,n_fluid,fluid_mass_kg,initial_kg,added_kg,removed_kg,n_added,n_removed,closure_rel");
   files_ = std::move(f);
+}
+
+void JetMonitor::write_rows(std::size_t k) {
+  const Sample& s = history_[k];
+  const double t = s.t;
+  fmt::print(files_->breakup, "{:.9e},{:.9e},{:.6f},{},{},{},{},{},{}\n", t, s.breakup_length,
+             s.breakup_length / setup_.D, s.components, s.drops, s.satellites, s.flying_particles,
+             s.flying_fragments, s.nozzle_particles);
+  const auto& vol = flux_.volume();
+  const auto& ft = flux_.times();
+  const double q = k >= 1 ? (vol[k] - vol[k - 1]) / (ft[k] - ft[k - 1]) : 0.0;
+  fmt::print(files_->flux, "{:.9e},{:.9e},{:.9e}\n", t, vol[k], q);
+  const BudgetRow& b = budgets_[k];
+  const physics::MassBudget& mb = b.budget;
+  const double closure = mb.initial > 0 ? (mb.initial + mb.added - mb.removed - b.fluid_mass) / mb.initial : 0.0;
+  fmt::print(files_->mass, "{:.9e},{},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{:.3e}\n", t, b.n_fluid, b.fluid_mass,
+             mb.initial, mb.added, mb.removed, mb.n_added, mb.n_removed, closure);
+  const auto& ms = measurements();
+  for (; written_ < ms.size(); ++written_) {
+    const auto& m = ms[written_];
+    fmt::print(files_->droplets, "{},{:.9e},{:.9e},{:.9e},{},{:.4f},{:.4f},{},{},{:.9e},{:.6g},{:.9e}\n", m.serial,
+               m.t, m.t_cross, m.t_born, m.n, m.d_v * 1e6, m.d_box * 1e6, m.satellite ? 1 : 0, counted(m) ? 1 : 0,
+               m.centroid.z, m.velocity ? m.velocity->z : m.v_z_centroid, *station_z_);
+  }
 }
 
 // ---- observer ------------------------------------------------------------------------------------
@@ -203,7 +225,7 @@ void JetMonitor::fix_station(double t) {
 void JetMonitor::sample(double t, particles::ParticleStore& store, const physics::MassBudget& budget) {
   if (!history_.empty() && !(t > history_.back().t))
     throw std::invalid_argument("JetMonitor::sample: times must increase");
-  if (!files_ && !dir_.empty()) open_files(append_);  // first sample: headers (unless restored)
+  if (!files_ && !dir_.empty()) open_files();  // first sample: headers
   const Index n = store.n_local();
   const auto r = store.r(), v = store.v();
   ParticleInput in{r.x, r.y, r.z, store.id(), store.kind(), n, v.x, v.y, v.z};
@@ -247,26 +269,10 @@ void JetMonitor::sample(double t, particles::ParticleStore& store, const physics
       ++n_fluid;
     }
   fluid_mass_ = mass;
+  budgets_.push_back({n_fluid, mass, budget});
 
   if (files_) {
-    fmt::print(files_->breakup, "{:.9e},{:.9e},{:.6f},{},{},{},{},{},{}\n", t, s.breakup_length,
-               s.breakup_length / setup_.D, s.components, s.drops, s.satellites, s.flying_particles,
-               s.flying_fragments, s.nozzle_particles);
-    const auto& ms = measurements();
-    for (; written_ < ms.size(); ++written_) {
-      const auto& q = ms[written_];
-      fmt::print(files_->droplets, "{},{:.9e},{:.9e},{:.9e},{},{:.4f},{:.4f},{},{},{:.9e},{:.6g},{:.9e}\n", q.serial,
-                 q.t, q.t_cross, q.t_born, q.n, q.d_v * 1e6, q.d_box * 1e6, q.satellite ? 1 : 0, counted(q) ? 1 : 0,
-                 q.centroid.z, q.velocity ? q.velocity->z : q.v_z_centroid, *station_z_);
-    }
-    const auto& vol = flux_.volume();
-    const std::size_t k = vol.size();
-    const double q = k >= 2 ? (vol[k - 1] - vol[k - 2]) / (flux_.times()[k - 1] - flux_.times()[k - 2]) : 0.0;
-    fmt::print(files_->flux, "{:.9e},{:.9e},{:.9e}\n", t, vol.back(), q);
-    const double closure =
-        budget.initial > 0 ? (budget.initial + budget.added - budget.removed - mass) / budget.initial : 0.0;
-    fmt::print(files_->mass, "{:.9e},{},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{:.3e}\n", t, n_fluid, mass,
-               budget.initial, budget.added, budget.removed, budget.n_added, budget.n_removed, closure);
+    write_rows(history_.size() - 1);
     for (std::FILE* f : {files_->breakup, files_->droplets, files_->flux, files_->mass}) std::fflush(f);
   } else {
     written_ = measurements().size();
@@ -282,6 +288,7 @@ JetMonitor::State JetMonitor::state() const {
   s.samples = samples_;
   s.next_sample = next_sample_;
   s.history = history_;
+  s.budgets = budgets_;
   s.t_b = t_b_;
   s.t_b_lower = t_b_lower_;
   s.station_z = station_z_;
@@ -294,9 +301,13 @@ JetMonitor::State JetMonitor::state() const {
 }
 
 void JetMonitor::restore(State s) {
+  if (s.budgets.size() != s.history.size() || s.exit_flux.times.size() != s.history.size())
+    throw std::invalid_argument("JetMonitor::restore: history, budgets and exit-flux samples differ in number");
+  if (s.tracker && !s.station_z) throw std::invalid_argument("JetMonitor::restore: a tracker without a station");
   samples_ = s.samples;
   next_sample_ = s.next_sample;
   history_ = std::move(s.history);
+  budgets_ = std::move(s.budgets);
   t_b_ = s.t_b;
   t_b_lower_ = s.t_b_lower;
   station_z_ = s.station_z;
@@ -304,15 +315,256 @@ void JetMonitor::restore(State s) {
   tracker_start_ = s.tracker_start;
   tracker_.reset();
   if (s.tracker) {
-    DropletTracker::Params tp;
-    tp.z_station = station_z_.value_or(0.0);
+    DropletTracker::Params tp;  // as fix_station builds it
+    tp.z_station = *station_z_;
     tp.satellite_diameter = p_.satellite_diameter;
+    tp.t_exclude = 0;
     tracker_.emplace(tp, std::move(*s.tracker));
   }
   flux_.restore(s.exit_flux);
-  written_ = s.measurements_written;
-  append_ = true;
-  files_.reset();  // reopened for appending at the next sample
+  if (!budgets_.empty()) {
+    budget_ = budgets_.back().budget;
+    fluid_mass_ = budgets_.back().fluid_mass;
+  }
+  // The files are rewritten from the state (see the header): every row up to the checkpoint.
+  written_ = 0;
+  open_files();
+  if (files_) {
+    for (std::size_t k = 0; k < history_.size(); ++k) write_rows(k);
+    for (std::FILE* f : {files_->breakup, files_->droplets, files_->flux, files_->mass}) std::fflush(f);
+  }
+  written_ = measurements().size();
+}
+
+// ---- checkpoint ----------------------------------------------------------------------------------
+// /components/jet_monitor: the State flattened into arrays (one entry per sample / track / drop,
+// or several per item where the name says so); an absent optional is an empty array.
+
+namespace {
+
+using Ints = std::vector<std::int64_t>;
+using Reals = std::vector<double>;
+
+Reals opt_values(const std::optional<double>& v) { return v ? Reals{*v} : Reals{}; }
+
+std::optional<double> opt_value(const io::StateReader& in, std::string_view name) {
+  const Reals v = in.read_doubles(name);
+  if (v.size() > 1) throw std::runtime_error("checkpoint jet_monitor: " + std::string(name) + " has several values");
+  return v.empty() ? std::nullopt : std::optional<double>(v[0]);
+}
+
+/// Reads an array of `count` · `per` values (a corrupt or foreign checkpoint throws).
+template <class T>
+std::vector<T> read_sized(std::vector<T> v, std::string_view name, std::size_t count, std::size_t per) {
+  if (v.size() != count * per)
+    throw std::runtime_error(fmt::format("checkpoint jet_monitor: {} has {} values, expected {} × {}", name,
+                                         v.size(), count, per));
+  return v;
+}
+Reals doubles(const io::StateReader& in, std::string_view name, std::size_t count, std::size_t per = 1) {
+  return read_sized(in.read_doubles(name), name, count, per);
+}
+Ints int64s(const io::StateReader& in, std::string_view name, std::size_t count, std::size_t per = 1) {
+  return read_sized(in.read_int64s(name), name, count, per);
+}
+
+void save_tracker(io::StateWriter& out, const DropletTracker::State& t) {
+  Ints serial, n_ids, ids, flags;
+  Reals centroid, born;
+  for (const auto& k : t.tracks) {
+    serial.push_back(k.serial);
+    n_ids.push_back(static_cast<std::int64_t>(k.ids.size()));
+    ids.insert(ids.end(), k.ids.begin(), k.ids.end());
+    flags.insert(flags.end(), {k.measured ? 1 : 0, k.born_below ? 1 : 0});
+    centroid.insert(centroid.end(), {k.centroid.x, k.centroid.y, k.centroid.z});
+    born.push_back(k.t_born);
+  }
+  out.write_int64s("tracker_track_serial", serial);
+  out.write_int64s("tracker_track_n_ids", n_ids);
+  out.write_int64s("tracker_track_ids", ids);
+  out.write_int64s("tracker_track_flags", flags);             // measured, born_below
+  out.write_doubles("tracker_track_centroid", centroid);      // x, y, z [m]
+  out.write_doubles("tracker_track_t_born", born);            // [s]
+  Ints mi;
+  Reals mv;
+  for (const auto& m : t.measurements) {
+    mi.insert(mi.end(), {m.serial, m.n, m.satellite ? 1 : 0, m.velocity ? 1 : 0});
+    const Vec3 v = m.velocity.value_or(Vec3{});
+    mv.insert(mv.end(), {m.t, m.t_cross, m.d_v, m.d_box, m.centroid.x, m.centroid.y, m.centroid.z, v.x, v.y, v.z,
+                         m.v_z_centroid, m.t_born});
+  }
+  out.write_int64s("tracker_measurement_ints", mi);     // serial, n, satellite, has velocity
+  out.write_doubles("tracker_measurement_values", mv);  // t, t_cross, d_v, d_box, centroid, velocity, v_z_centroid, t_born
+  out.write_doubles("tracker_t_prev", opt_values(t.t_prev));
+  out.write_doubles("tracker_t_b", opt_values(t.t_b));
+  out.write_double("tracker_t_b_lower", t.t_b_lower);
+  out.write_int64("tracker_next_serial", t.next_serial);
+  out.write_int64("tracker_born_below", t.born_below);
+}
+
+DropletTracker::State load_tracker(const io::StateReader& in) {
+  DropletTracker::State t;
+  const Ints serial = in.read_int64s("tracker_track_serial");
+  const std::size_t nt = serial.size();
+  const Ints n_ids = int64s(in, "tracker_track_n_ids", nt);
+  const Ints ids = in.read_int64s("tracker_track_ids");
+  const Ints flags = int64s(in, "tracker_track_flags", nt, 2);
+  const Reals centroid = doubles(in, "tracker_track_centroid", nt, 3);
+  const Reals born = doubles(in, "tracker_track_t_born", nt);
+  std::size_t at = 0;
+  for (std::size_t k = 0; k < nt; ++k) {
+    DropletTracker::Track tr;
+    tr.serial = serial[k];
+    if (n_ids[k] < 0 || at + static_cast<std::size_t>(n_ids[k]) > ids.size())
+      throw std::runtime_error("checkpoint jet_monitor: tracker_track_n_ids exceeds tracker_track_ids");
+    tr.ids.assign(ids.begin() + static_cast<std::ptrdiff_t>(at), ids.begin() + static_cast<std::ptrdiff_t>(at + n_ids[k]));
+    at += static_cast<std::size_t>(n_ids[k]);
+    tr.measured = flags[2 * k] != 0;
+    tr.born_below = flags[2 * k + 1] != 0;
+    tr.centroid = {centroid[3 * k], centroid[3 * k + 1], centroid[3 * k + 2]};
+    tr.t_born = born[k];
+    t.tracks.push_back(std::move(tr));
+  }
+  if (at != ids.size()) throw std::runtime_error("checkpoint jet_monitor: tracker_track_ids has extra values");
+  const Ints mi = in.read_int64s("tracker_measurement_ints");
+  if (mi.size() % 4) throw std::runtime_error("checkpoint jet_monitor: tracker_measurement_ints is not 4 per drop");
+  const std::size_t nm = mi.size() / 4;
+  const Reals mv = doubles(in, "tracker_measurement_values", nm, 12);
+  for (std::size_t k = 0; k < nm; ++k) {
+    DropletTracker::Measurement m;
+    const std::int64_t* a = &mi[4 * k];
+    const double* v = &mv[12 * k];
+    m.serial = a[0];
+    m.n = static_cast<Index>(a[1]);
+    m.satellite = a[2] != 0;
+    m.t = v[0], m.t_cross = v[1], m.d_v = v[2], m.d_box = v[3];
+    m.centroid = {v[4], v[5], v[6]};
+    if (a[3] != 0) m.velocity = Vec3{v[7], v[8], v[9]};
+    m.v_z_centroid = v[10];
+    m.t_born = v[11];
+    t.measurements.push_back(m);
+  }
+  t.t_prev = opt_value(in, "tracker_t_prev");
+  t.t_b = opt_value(in, "tracker_t_b");
+  t.t_b_lower = in.read_double("tracker_t_b_lower");
+  t.next_serial = in.read_int64("tracker_next_serial");
+  t.born_below = in.read_int64("tracker_born_below");
+  return t;
+}
+
+void save_flux(io::StateWriter& out, const ExitFlux::State& f) {
+  Ints id, up;
+  for (const auto& [i, a] : f.above) {
+    id.push_back(i);
+    up.push_back(a ? 1 : 0);
+  }
+  out.write_int64s("flux_above_id", id);
+  out.write_int64s("flux_above_up", up);
+  out.write_doubles("flux_times", f.times);
+  out.write_doubles("flux_volume", f.volume);
+  out.write_doubles("flux_sum_vz", f.sum_vz);
+  out.write_doubles("flux_sum_r", f.sum_r);
+  out.write_doubles("flux_sum_r2", f.sum_r2);
+  out.write_int64s("flux_count", Ints(f.count.begin(), f.count.end()));
+  out.write_int64("flux_profile_samples", f.profile_samples);
+}
+
+ExitFlux::State load_flux(const io::StateReader& in) {
+  ExitFlux::State f;
+  const Ints id = in.read_int64s("flux_above_id");
+  const Ints up = int64s(in, "flux_above_up", id.size());
+  for (std::size_t k = 0; k < id.size(); ++k) f.above.emplace_back(id[k], up[k] != 0);
+  f.times = in.read_doubles("flux_times");
+  f.volume = doubles(in, "flux_volume", f.times.size());
+  f.sum_vz = in.read_doubles("flux_sum_vz");
+  f.sum_r = doubles(in, "flux_sum_r", f.sum_vz.size());
+  f.sum_r2 = doubles(in, "flux_sum_r2", f.sum_vz.size());
+  const Ints count = int64s(in, "flux_count", f.sum_vz.size());
+  f.count.assign(count.begin(), count.end());
+  f.profile_samples = in.read_int64("flux_profile_samples");
+  return f;
+}
+
+}  // namespace
+
+void JetMonitor::save_state(io::StateWriter& out) const {
+  const State s = state();
+  out.write_int64("samples", s.samples);
+  out.write_double("next_sample", s.next_sample);
+  Reals t, lb, bv;
+  Ints counts, bc;
+  for (const auto& h : s.history) {
+    t.push_back(h.t);
+    lb.push_back(h.breakup_length);
+    counts.insert(counts.end(), {h.components, h.drops, h.satellites, h.flying_particles, h.flying_fragments,
+                                 h.nozzle_particles});
+  }
+  for (const auto& b : s.budgets) {
+    bc.insert(bc.end(), {b.n_fluid, b.budget.n_added, b.budget.n_removed});
+    bv.insert(bv.end(), {b.fluid_mass, b.budget.initial, b.budget.added, b.budget.removed});
+  }
+  out.write_doubles("history_t", t);
+  out.write_doubles("history_breakup_length", lb);
+  // components, drops, satellites, flying_particles, flying_fragments, nozzle_particles
+  out.write_int64s("history_counts", counts);
+  out.write_int64s("budget_counts", bc);    // n_fluid, n_added, n_removed
+  out.write_doubles("budget_values", bv);  // fluid_mass, initial, added, removed [kg]
+  out.write_doubles("t_b", opt_values(s.t_b));
+  out.write_doubles("t_b_lower", opt_values(s.t_b_lower));
+  out.write_doubles("station_z", opt_values(s.station_z));
+  out.write_int64("station_clamped", s.station_clamped ? 1 : 0);
+  out.write_doubles("tracker_start", opt_values(s.tracker_start));
+  out.write_int64("has_tracker", s.tracker ? 1 : 0);
+  if (s.tracker) save_tracker(out, *s.tracker);
+  save_flux(out, s.exit_flux);
+  out.write_int64("measurements_written", static_cast<std::int64_t>(s.measurements_written));
+}
+
+void JetMonitor::load_state(const io::StateReader& in) {
+  State s;
+  s.samples = in.read_int64("samples");
+  s.next_sample = in.read_double("next_sample");
+  const Reals t = in.read_doubles("history_t");
+  const std::size_t n = t.size();
+  const Reals lb = doubles(in, "history_breakup_length", n);
+  const Ints counts = int64s(in, "history_counts", n, 6);
+  const Ints bc = int64s(in, "budget_counts", n, 3);
+  const Reals bv = doubles(in, "budget_values", n, 4);
+  for (std::size_t k = 0; k < n; ++k) {
+    Sample h;
+    h.t = t[k];
+    h.breakup_length = lb[k];
+    const std::int64_t* c = &counts[6 * k];
+    h.components = static_cast<Index>(c[0]);
+    h.drops = static_cast<Index>(c[1]);
+    h.satellites = static_cast<Index>(c[2]);
+    h.flying_particles = static_cast<Index>(c[3]);
+    h.flying_fragments = static_cast<Index>(c[4]);
+    h.nozzle_particles = static_cast<Index>(c[5]);
+    s.history.push_back(h);
+    BudgetRow b;
+    b.n_fluid = static_cast<Index>(bc[3 * k]);
+    b.budget.n_added = bc[3 * k + 1];
+    b.budget.n_removed = bc[3 * k + 2];
+    b.fluid_mass = bv[4 * k];
+    b.budget.initial = bv[4 * k + 1];
+    b.budget.added = bv[4 * k + 2];
+    b.budget.removed = bv[4 * k + 3];
+    s.budgets.push_back(b);
+  }
+  s.t_b = opt_value(in, "t_b");
+  s.t_b_lower = opt_value(in, "t_b_lower");
+  s.station_z = opt_value(in, "station_z");
+  s.station_clamped = in.read_int64("station_clamped") != 0;
+  s.tracker_start = opt_value(in, "tracker_start");
+  if (in.read_int64("has_tracker") != 0) s.tracker = load_tracker(in);
+  s.exit_flux = load_flux(in);
+  s.measurements_written = static_cast<std::size_t>(in.read_int64("measurements_written"));
+  try {
+    restore(std::move(s));
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("checkpoint jet_monitor: ") + e.what());
+  }
 }
 
 }  // namespace jetsph::analysis

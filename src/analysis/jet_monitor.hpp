@@ -22,9 +22,18 @@
 /// clamped to z_outlet + D (a drop must cross it before the outlet removes it), which the summary
 /// reports.
 ///
-/// Restart: state() returns everything the monitor carries between samples (JetMonitor::State);
-/// a monitor constructed with the same parameters and restore(state) appends to the existing CSV
-/// files and continues exactly.
+/// Restart: state() returns everything the monitor carries between samples (JetMonitor::State,
+/// including every row its four CSV files hold); a monitor constructed with the same parameters
+/// and restore(state) continues exactly. The monitor is an io::Checkpointable (key
+/// "jet_monitor"): `jetsph run` and `jetsph restart` register it before a checkpoint is loaded,
+/// and its State travels in /components/jet_monitor of every checkpoint.
+/// CSV files after a restore: REWRITTEN from the restored state (header + every row up to the
+/// checkpoint, formatted exactly as when sampled), whether the restart goes to the original output
+/// directory or to another one. Appending instead would duplicate the rows a run wrote after its
+/// last checkpoint (a run killed between checkpoints, or one restarted from an older checkpoint)
+/// and would leave another directory without the rows before the checkpoint; with the rewrite the
+/// files of a restarted run equal those of an uninterrupted one byte for byte
+/// (tests/scripts/test_restart_analysis.py).
 #pragma once
 #include <cstdio>
 #include <filesystem>
@@ -36,6 +45,7 @@
 #include "analysis/droplets.hpp"
 #include "analysis/exit_flux.hpp"
 #include "integrator/observer.hpp"
+#include "io/state_io.hpp"
 #include "physics/effect.hpp"
 
 namespace jetsph::scene {
@@ -90,7 +100,7 @@ JetSetup jet_setup_of(scene::Scene& scene, const integrator::Simulation& sim);
 /// scene with [analysis] and calls scene.finish() reads the table with this first (main does).
 std::optional<JetAnalysisParams> read_jet_analysis(scene::Scene& scene, const integrator::Simulation& sim);
 
-class JetMonitor final : public integrator::Observer {
+class JetMonitor final : public integrator::Observer, public io::Checkpointable {
  public:
   /// One row of breakup.csv.
   struct Sample {
@@ -103,11 +113,18 @@ class JetMonitor final : public integrator::Observer {
     Index flying_fragments = 0;
     Index nozzle_particles = 0;
   };
+  /// One row of mass_budget.csv (the budget of the driver and the fluid census at a sample).
+  struct BudgetRow {
+    Index n_fluid = 0;
+    double fluid_mass = 0;  // [kg]
+    physics::MassBudget budget;
+  };
   /// Everything carried between samples (checkpoint/restart).
   struct State {
     long long samples = 0;
     double next_sample = 0;                    // [s]
     std::vector<Sample> history;               // every sample (breakup.csv)
+    std::vector<BudgetRow> budgets;            // every sample (mass_budget.csv)
     std::optional<double> t_b, t_b_lower;      // [s]
     std::optional<double> station_z;           // once fixed [m]
     bool station_clamped = false;
@@ -130,8 +147,14 @@ class JetMonitor final : public integrator::Observer {
   void sample(double t, particles::ParticleStore& store, const physics::MassBudget& budget);
 
   State state() const;
-  /// Continues from a state (right after construction; the CSV files are appended to).
+  /// Continues from a state (right after construction, before any sample); rewrites the CSV
+  /// files of the output directory from it (see the file comment).
   void restore(State state);
+
+  // io::Checkpointable: the State flattened into named arrays of /components/jet_monitor.
+  std::string checkpoint_key() const override { return "jet_monitor"; }
+  void save_state(io::StateWriter& out) const override;
+  void load_state(const io::StateReader& in) override;
 
   const JetAnalysisParams& params() const { return p_; }
   const JetSetup& setup() const { return setup_; }
@@ -151,17 +174,20 @@ class JetMonitor final : public integrator::Observer {
 
  private:
   struct Files;
-  void open_files(bool append);
+  void open_files();
+  /// Writes the CSV rows of sample k (history_[k], budgets_[k], flux_ entry k) and the
+  /// droplets.csv rows of the measurements not yet written.
+  void write_rows(std::size_t k);
   void fix_station(double t);
 
   JetAnalysisParams p_;
   JetSetup setup_;
   std::filesystem::path dir_;
   std::unique_ptr<Files> files_;  // opened at the first sample
-  bool append_ = false;           // restored: append to the existing files, no headers
   long long samples_ = 0;
   double next_sample_ = 0;
   std::vector<Sample> history_;
+  std::vector<BudgetRow> budgets_;
   std::optional<double> t_b_, t_b_lower_;
   std::optional<double> station_z_;
   bool station_clamped_ = false;
@@ -169,8 +195,8 @@ class JetMonitor final : public integrator::Observer {
   std::optional<DropletTracker> tracker_;
   ExitFlux flux_;
   std::size_t written_ = 0;
-  physics::MassBudget budget_;
-  double fluid_mass_ = 0;  // [kg] at the last sample
+  physics::MassBudget budget_;  // at the last sample
+  double fluid_mass_ = 0;       // [kg] at the last sample
 };
 
 }  // namespace jetsph::analysis

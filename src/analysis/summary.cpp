@@ -46,16 +46,33 @@ double RunInfo::mass_closure() const {
 
 void RunStats::on_start(integrator::Simulation& sim) {
   t0_ = wall_clock();
-  steps0_ = sim.steps();
-  info_.particle_steps = 0;
+  if (!restored_) {  // a restored one goes on from the checkpointed totals
+    steps0_ = sim.steps();
+    info_.particle_steps = 0;
+    wall_before_ = 0;
+  }
   info_.end_time = sim.run_params().end_time;
   info_.rho0 = sim.model().eos.rho0;
 }
 
 void RunStats::on_step(integrator::Simulation& sim) { info_.particle_steps += double(sim.store().n_local()); }
 
+void RunStats::save_state(io::StateWriter& out) const {
+  // Called between steps of the current segment (after its on_start): its loop time so far.
+  out.write_double("wall_s", wall_before_ + (wall_clock() - t0_));
+  out.write_double("particle_steps", info_.particle_steps);
+  out.write_int64("first_step", steps0_);
+}
+
+void RunStats::load_state(const io::StateReader& in) {
+  wall_before_ = in.read_double("wall_s");
+  info_.particle_steps = in.read_double("particle_steps");
+  steps0_ = in.read_int64("first_step");
+  restored_ = true;
+}
+
 void RunStats::on_end(integrator::Simulation& sim) {
-  info_.wall_s = wall_clock() - t0_;
+  info_.wall_s = wall_before_ + (wall_clock() - t0_);
   info_.steps = sim.steps() - steps0_;
   info_.t_final = sim.time();
   auto& s = sim.store();

@@ -14,6 +14,7 @@
 
 #include "core/real.hpp"
 #include "integrator/observer.hpp"
+#include "io/state_io.hpp"
 #include "physics/effect.hpp"
 
 namespace jetsph::analysis {
@@ -30,8 +31,8 @@ struct RunInfo {
   long long steps = 0;
   long long particles = 0;    // local particles at the end
   long long n_fluid = 0;      // fluid particles at the end
-  double wall_s = 0;          // wall time of the stepping loop [s]
-  double particle_steps = 0;  // Σ over steps of the particle count [-]
+  double wall_s = 0;          // wall time of the stepping loop [s] (a restarted run: Σ over its segments)
+  double particle_steps = 0;  // Σ over steps of the particle count [-] (a restarted run: since t = 0)
   physics::MassBudget budget;
   double fluid_mass = 0;      // at the end [kg]
   double rho0 = 0, rho_min = 0, rho_max = 0;  // [kg m^-3]
@@ -42,7 +43,14 @@ struct RunInfo {
 
 /// Observer that measures the stepping loop: wall time from on_start to on_end, Σ particle
 /// counts per step, and the final-state diagnostics of RunInfo.
-class RunStats final : public integrator::Observer {
+/// Restart (io::Checkpointable, key "run_stats"): a checkpoint holds the wall time of the stepping
+/// loop so far (up to the checkpoint write), Σ particle counts and the step the run started from;
+/// a restored RunStats goes on accumulating, so that the summary of a restarted run covers the
+/// whole run from t = 0: steps and particle-steps of every segment, wall_s = the sum of the
+/// segments' stepping-loop times (the time between a stop and the restart, start-up and the
+/// checkpoint load not counted; a segment's steps after its last checkpoint, lost with a kill,
+/// not counted either), particle-steps/s = their ratio.
+class RunStats final : public integrator::Observer, public io::Checkpointable {
  public:
   explicit RunStats(RunInfo base) : info_(std::move(base)) {}
   void on_start(integrator::Simulation& sim) override;
@@ -50,10 +58,16 @@ class RunStats final : public integrator::Observer {
   void on_end(integrator::Simulation& sim) override;
   const RunInfo& info() const { return info_; }
 
+  std::string checkpoint_key() const override { return "run_stats"; }
+  void save_state(io::StateWriter& out) const override;
+  void load_state(const io::StateReader& in) override;
+
  private:
   RunInfo info_;
-  double t0_ = 0;  // steady-clock seconds at on_start
-  long long steps0_ = 0;
+  double t0_ = 0;         // steady-clock seconds at on_start
+  double wall_before_ = 0;  // stepping-loop wall time of the segments before this one [s]
+  long long steps0_ = 0;  // step count at the start of the first segment
+  bool restored_ = false;
 };
 
 /// One row of the paper's Table 2.

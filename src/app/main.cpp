@@ -146,11 +146,34 @@ std::string join_lines(const std::vector<std::string>& v) {
   return s;
 }
 
-/// Runs a prepared simulation (fresh or restored) into `out_dir`. `restored_snapshots` >= 0: the
-/// snapshot series goes on from that count.
+/// Runs a prepared simulation into `out_dir`: a fresh one, or with `restart_file` the state of
+/// that checkpoint, loaded here after the observers with state of their own (run statistics, jet
+/// analysis) are built and registered as checkpointables, so that they are restored with it and
+/// the snapshot series goes on from the checkpointed count.
 int execute(Prepared& p, const std::string& scene_path, const std::vector<std::string>& overrides,
-            const std::string& out_dir, bool quiet, long long restored_snapshots, const std::string& banner) {
+            const std::string& out_dir, bool quiet, const std::string& restart_file, const std::string& banner) {
   auto& sim = *p.sim;
+  // Observers: run statistics for the summary of every run, the jet analysis if [analysis]. Both
+  // carry state between steps: registered for the checkpoint before one is loaded.
+  analysis::RunInfo run_info;
+  run_info.scene = scene_path;
+  run_info.git_hash = build::git_hash;
+  run_info.precision = real_name;
+  run_info.threads = omp_get_max_threads();
+  analysis::RunStats stats(run_info);
+  sim.add_observer(&stats);
+  sim.add_checkpointable(&stats);
+  std::unique_ptr<analysis::JetMonitor> monitor;
+  if (p.analysis) {
+    monitor = std::make_unique<analysis::JetMonitor>(*p.analysis, p.jet, fs::path(out_dir));
+    sim.add_observer(monitor.get());
+    sim.add_checkpointable(monitor.get());
+  }
+  long long restored_snapshots = -1;
+  if (!restart_file.empty()) {
+    io::load_checkpoint(restart_file, sim);  // also rewrites the monitor's CSV files (jet_monitor.hpp)
+    restored_snapshots = sim.saved_state().snapshots;
+  }
   fmt::print("jetsph {} (git {}), {} precision, {} OpenMP threads\n{}scene        {}\n{}", build::version,
              build::git_hash, real_name, omp_get_max_threads(), banner, scene_path, sim.describe());
   std::map<std::string, std::string> attributes{{"scene_path", scene_path},
@@ -181,20 +204,6 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
                  sim.time());
   };
   std::fflush(stdout);
-  // Observers: run statistics for the summary of every run, the jet analysis if [analysis].
-  analysis::RunInfo run_info;
-  run_info.scene = scene_path;
-  run_info.git_hash = build::git_hash;
-  run_info.precision = real_name;
-  run_info.threads = omp_get_max_threads();
-  analysis::RunStats stats(run_info);
-  sim.add_observer(&stats);
-  std::unique_ptr<analysis::JetMonitor> monitor;
-  if (p.analysis) {
-    monitor = std::make_unique<analysis::JetMonitor>(*p.analysis, p.jet, fs::path(out_dir));
-    sim.add_observer(monitor.get());
-  }
-
 
   const fs::path stop_file = fs::path(out_dir) / "stop";
   const auto& cs = p.checkpoint;
@@ -265,7 +274,7 @@ int run_command(const std::string& path, const std::string& out_dir, int threads
                 const std::vector<std::string>& overrides, bool quiet) {
   if (threads > 0) omp_set_num_threads(threads);
   Prepared p = prepare(path, overrides);  // validates everything before anything is written
-  return execute(p, path, overrides, out_dir, quiet, -1, "");
+  return execute(p, path, overrides, out_dir, quiet, "", "");
 }
 
 /// Keys a restart may change with --set: the end of the run and the checkpoint schedule.
@@ -301,14 +310,13 @@ int restart_command(const std::string& file, std::string out_dir, int threads,
   std::vector<std::string> overrides = info.overrides;
   overrides.insert(overrides.end(), extra.begin(), extra.end());
   Prepared p = prepare(scene::Scene::from_string(info.scene_text, info.scene_path, overrides));
-  io::load_checkpoint(file, *p.sim);
   if (out_dir.empty()) {
     io::SnapshotReader in(file);
     out_dir = in.attribute_string("out_dir");
   }
-  const auto st = p.sim->saved_state();
-  return execute(p, info.scene_path, overrides, out_dir, quiet, st.snapshots,
-                 fmt::format("restart      {} (step {}, t = {:.6e} s)\n", file, st.step, st.time));
+  // execute() loads the checkpoint once every checkpointable component is registered.
+  return execute(p, info.scene_path, overrides, out_dir, quiet, file,
+                 fmt::format("restart      {} (step {}, t = {:.6e} s)\n", file, info.step, info.time));
 }
 
 }  // namespace
