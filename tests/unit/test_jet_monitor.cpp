@@ -9,6 +9,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
+#include <span>
+#include <stdexcept>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -248,6 +252,39 @@ TEST(JetMonitor, SummaryOfTheConstructedHistory) {
   EXPECT_NE(plain.find("\"run\""), std::string::npos);
 }
 
+/// The checkpoint's named arrays in memory (io::StateWriter / StateReader).
+class MemoryState final : public io::StateWriter, public io::StateReader {
+ public:
+  void write_doubles(std::string_view n, std::span<const double> v) override { d_[std::string(n)].assign(v.begin(), v.end()); }
+  void write_int64s(std::string_view n, std::span<const std::int64_t> v) override {
+    i_[std::string(n)].assign(v.begin(), v.end());
+  }
+  void write_string(std::string_view n, const std::string& v) override { s_[std::string(n)] = v; }
+  bool has(std::string_view n) const override {
+    const std::string k(n);
+    return d_.count(k) || i_.count(k) || s_.count(k);
+  }
+  std::vector<double> read_doubles(std::string_view n) const override { return get(d_, n); }
+  std::vector<std::int64_t> read_int64s(std::string_view n) const override { return get(i_, n); }
+  std::string read_string(std::string_view n) const override { return get(s_, n); }
+
+ private:
+  template <class M>
+  static typename M::mapped_type get(const M& m, std::string_view n) {
+    const auto it = m.find(std::string(n));
+    if (it == m.end()) throw std::runtime_error("no " + std::string(n));
+    return it->second;
+  }
+  std::map<std::string, std::vector<double>> d_;
+  std::map<std::string, std::vector<std::int64_t>> i_;
+  std::map<std::string, std::string> s_;
+};
+
+std::string text_of(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 TEST(JetMonitor, RestoredStateContinuesExactly) {
   const auto dir = fresh_dir("restart");
   Scenario sc;
@@ -256,9 +293,12 @@ TEST(JetMonitor, RestoredStateContinuesExactly) {
   for (int k = 0; k <= 13; ++k) {
     sc.advance(k);
     a.sample(k * us, sc.h.store, sc.h.budget);
-    if (k == 7) {  // checkpoint between B's birth and its measurement
+    if (k == 7) {  // checkpoint between B's birth and its measurement, through the flattened arrays
+      MemoryState ckpt;
+      a.save_state(ckpt);
       b.emplace(params(), setup(), dir / "restarted");
-      b->restore(a.state());
+      b->load_state(ckpt);
+      EXPECT_EQ(lines_of(dir / "restarted" / "breakup.csv").size(), 9u);  // rewritten: header + 0 … 7
     } else if (b) {
       b->sample(k * us, sc.h.store, sc.h.budget);
     }
@@ -270,9 +310,18 @@ TEST(JetMonitor, RestoredStateContinuesExactly) {
   }
   RunInfo run;
   EXPECT_EQ(to_json(make_summary(run, &*b, std::nullopt)), to_json(make_summary(run, &a, std::nullopt)));
-  // Appended files: no header, only the samples after the restart (8 … 13) and B, S, C.
-  EXPECT_EQ(lines_of(dir / "restarted" / "breakup.csv").size(), 6u);
-  EXPECT_EQ(lines_of(dir / "restarted" / "droplets.csv").size(), 3u);
+  // Files rewritten from the state at the restore, then continued: equal to the uninterrupted ones.
+  for (const char* f : {"breakup.csv", "droplets.csv", "exit_flux.csv", "mass_budget.csv"}) {
+    EXPECT_EQ(text_of(dir / "restarted" / f), text_of(dir / f)) << f;
+    EXPECT_GT(lines_of(dir / f).size(), 1u) << f;
+  }
+  EXPECT_EQ(b->history().size(), 14u);
+  // A corrupt checkpoint (arrays of inconsistent length) is refused.
+  MemoryState bad;
+  a.save_state(bad);
+  bad.write_doubles("history_breakup_length", std::vector<double>{1.0});
+  JetMonitor c(params(), setup(), {});
+  EXPECT_THROW(c.load_state(bad), std::runtime_error);
   std::filesystem::remove_all(dir);
 }
 
