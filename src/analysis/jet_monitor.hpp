@@ -33,7 +33,8 @@
 /// last checkpoint (a run killed between checkpoints, or one restarted from an older checkpoint)
 /// and would leave another directory without the rows before the checkpoint; with the rewrite the
 /// files of a restarted run equal those of an uninterrupted one byte for byte
-/// (tests/scripts/test_restart_analysis.py).
+/// (tests/scripts/test_restart_analysis.py). A run extended past its end (checkpoint.at_end, then
+/// restart --set run.end_time=...) keeps the census its first segment took at its end time.
 #pragma once
 #include <cstdio>
 #include <filesystem>
