@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The jet end to end, shortened (label jet; issue 4): cases/jet/quick.toml with a jet region of
-10 D and a 5x stronger vibration (A0 = 110 µm) so that it breaks up within 0.5 ms, run through
+10 D and a 2.5x stronger vibration (A0 = 110 µm) so that it breaks up within 0.5 ms, run through
 `jetsph run` with the on-the-fly analysis. Asserts that
   1. the run finishes, with no NaN, and writes the HDF5 + XDMF series, the analysis tables and the
      summary (summary.json keys of the documented schema);
