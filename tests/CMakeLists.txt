@@ -48,3 +48,12 @@ if(JETSPH_ENABLE_MPI)
   set_tests_properties(test_mpi PROPERTIES LABELS "mpi" TIMEOUT 900 PROCESSORS 2
     ENVIRONMENT "${JETSPH_TEST_ENV};JETSPH_MPIEXEC=${MPIEXEC_EXECUTABLE};OMPI_MCA_pml=ob1;OMPI_MCA_btl=self,vader")
 endif()
+
+# Stability suite (label stability, minutes; tests/stability/README.md): the hardest cases of the
+# paper's range, coarse and short, asserted against stated thresholds; known failures are XFAIL.
+file(GLOB _stab CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_*.py)
+foreach(script ${_stab})
+  get_filename_component(_name ${script} NAME_WE)
+  add_test(NAME ${_name} COMMAND ${JETSPH_PYTHON} ${script})
+  set_tests_properties(${_name} PROPERTIES LABELS "stability" ENVIRONMENT "${JETSPH_TEST_ENV}" TIMEOUT 900)
+endforeach()

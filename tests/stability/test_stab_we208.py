@@ -1,0 +1,18 @@
+#!/usr/bin/env python3
+"""Stability: the fast end of the paper's range, We = 208, Oh = 0.0096 (water, D = 150 µm, v_ref =
+9.99 m/s; README.md). cases/jet/quick.toml with every speed scaled by 9.99/5.5: geometry.nozzle.v_ref,
+inflow.flow_rate = π R² v_ref, fluid.v_ref = 2 v_ref (centre line), c_s = 5 v_max = 100 m/s, the
+inflow ramp 100 µs · 5.5/9.99 and F = 8.4 kHz · 9.99/5.5 (f D / v of the reference, f_Ra scaling;
+with c_s ∝ v the relative flux modulation of §7.4 stays that of A0 = 22 µm at 8.4 kHz). End time
+150 µs · 5.5/9.99 = 82.6 µs: the same start-up as the reference in convective units."""
+import stability as st
+
+s = 9.99 / 5.5
+overrides = [
+    "geometry.nozzle.v_ref=9.99", "fluid.v_ref=19.98", "fluid.sound_speed=100.0",
+    f"inflow.flow_rate={9.7193e-8 * s:.6g}", f"inflow.ramp_time={1.0e-4 / s:.6g}",
+    f"vibration.frequency={8400.0 * s:.6g}",
+    f"run.end_time={1.5e-4 / s:.6g}", f"run.output_interval={0.5e-4 / s:.6g}",
+]
+XFAIL = {}
+st.jet_case("We208", overrides, 9.99, st.FULL_NOZZLE, xfail=XFAIL)
