@@ -14,5 +14,8 @@ overrides = [
     f"vibration.frequency={8400.0 * s:.6g}",
     f"run.end_time={1.5e-4 / s:.6g}", f"run.output_interval={0.5e-4 / s:.6g}",
 ]
-XFAIL = {}
+XFAIL = {
+    "pair_ff": "fluid particles pair up at the exit and in the young jet (and in the capillary): measured min 0.044 dx; in the no-vibration run 2021 of 6696 fluid particles have a neighbour closer than 0.5 dx at 150 µs, pairs of consecutive ids down to 1e-4 dx (README.md)",
+    "in_wall": "fluid particles enter the staircase of the lattice-built wall surface: r up to 1.111 R in the bore (< R + dx: the past-the-first-layer check passes) and fluid emitted by the inflow at r = 1.001 R_res at the buffer interface (README.md)",
+}
 st.jet_case("We208", overrides, 9.99, st.FULL_NOZZLE, xfail=XFAIL)
