@@ -10,7 +10,7 @@ JOBS     ?= $(shell nproc)
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 
-.PHONY: all deps configure build run test bench ceilings roofline check-scenes clean
+.PHONY: all deps configure build run test bench bench-dambreak ceilings roofline check-scenes clean
 all: build
 
 deps:
@@ -34,6 +34,10 @@ test: build
 bench: build
 	@mkdir -p perf/results/$$(hostname)
 	$(BUILD)/bench/jetsph_bench --benchmark_out=perf/results/$$(hostname)/bench.json --benchmark_out_format=json
+
+# Dam break (cases/dambreak): particle-steps/s and interactions/s at 1 and 2 threads, medians of 3.
+bench-dambreak: build
+	bench/dambreak.sh $(BUILD) 3
 
 # Machine roofs (FMA peak, STREAM triad) with the project's flags, then the roofline plot of bench.json.
 ceilings: build
