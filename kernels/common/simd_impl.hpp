@@ -205,15 +205,19 @@ inline void require_lanes(const PairListView& list, const char* stage) {
                                 std::to_string(W) + " lanes of this architecture");
 }
 
-/// Packed j-records of one stage, kept between calls (a stage is not re-entrant; the simulation
-/// runs one at a time). A raw 64-byte aligned block rather than a std::vector, so that no
-/// std::vector member compiled with this architecture's flags is shared with other objects.
-class RecordBuffer {
+/// Packed j-records, one 64-byte aligned block per architecture shared by every stage: a stage
+/// packs its records at entry and reads them only until it returns, and the simulation runs one
+/// stage at a time (stages are not re-entrant), so no two stages need theirs at once. Sharing
+/// keeps the largest stage's records (momentum: 12 Reals per particle) instead of the sum over
+/// stages (~37 Reals per particle with free surface and walls; perf/README.md "Memory").
+/// A raw block rather than a std::vector, so that no std::vector member compiled with this
+/// architecture's flags is shared with other objects.
+class RecordArena {
  public:
-  RecordBuffer() = default;
-  RecordBuffer(const RecordBuffer&) = delete;
-  RecordBuffer& operator=(const RecordBuffer&) = delete;
-  ~RecordBuffer() { release(); }
+  RecordArena() = default;
+  RecordArena(const RecordArena&) = delete;
+  RecordArena& operator=(const RecordArena&) = delete;
+  ~RecordArena() { release(); }
   Real* get(Index n_index, int stride) {
     const std::size_t need = std::size_t(n_index) * std::size_t(stride);
     if (need > size_) {
@@ -232,6 +236,17 @@ class RecordBuffer {
   }
   Real* p_ = nullptr;
   std::size_t size_ = 0;
+};
+
+inline RecordArena& record_arena() {
+  static RecordArena arena;
+  return arena;
+}
+
+/// A stage's handle on the shared records: valid from get() until the next stage's get().
+class RecordBuffer {
+ public:
+  Real* get(Index n_index, int stride) { return record_arena().get(n_index, stride); }
 };
 
 }  // namespace jetsph::kernels::JETSPH_SIMD_NS

@@ -88,6 +88,11 @@ std::uint64_t CellGrid::key(const CellCoord& c) const {
 
 CellBuckets bucket_by_cell(std::span<const std::size_t> cell_of, std::size_t n_cells) {
   CellBuckets b;
+  bucket_by_cell(cell_of, n_cells, b);
+  return b;
+}
+
+void bucket_by_cell(std::span<const std::size_t> cell_of, std::size_t n_cells, CellBuckets& b) {
   b.start.assign(n_cells + 1, 0);
   for (const std::size_t c : cell_of) ++b.start[c + 1];
   for (std::size_t c = 0; c < n_cells; ++c) b.start[c + 1] += b.start[c];
@@ -95,7 +100,6 @@ CellBuckets bucket_by_cell(std::span<const std::size_t> cell_of, std::size_t n_c
   std::vector<Index> next(b.start.begin(), b.start.end() - 1);
   for (std::size_t i = 0; i < cell_of.size(); ++i)
     b.items[next[cell_of[i]]++] = static_cast<Index>(i);
-  return b;
 }
 
 }  // namespace jetsph::neighbours

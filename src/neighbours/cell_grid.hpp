@@ -58,5 +58,7 @@ struct CellBuckets {
 };
 /// Counting sort of the particles 0 .. cell_of.size()-1 by their linear cell id.
 CellBuckets bucket_by_cell(std::span<const std::size_t> cell_of, std::size_t n_cells);
+/// The same into `out`, reusing its arrays.
+void bucket_by_cell(std::span<const std::size_t> cell_of, std::size_t n_cells, CellBuckets& out);
 
 }  // namespace jetsph::neighbours

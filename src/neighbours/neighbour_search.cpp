@@ -34,21 +34,22 @@ std::size_t max_cells_for(Index n_particles) {
   return std::max<std::size_t>(4096, 4 * static_cast<std::size_t>(n_particles));
 }
 
-std::vector<std::size_t> cells_of(const CellGrid& grid, const Real* x, const Real* y, const Real* z,
-                                  Index n) {
-  std::vector<std::size_t> cell(static_cast<std::size_t>(n));
+void cells_of(const CellGrid& grid, const Real* x, const Real* y, const Real* z, Index n,
+              std::vector<std::size_t>& cell) {
+  cell.resize(static_cast<std::size_t>(n));  // scratch kept between rebuilds: no fresh pages
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) cell[i] = grid.linear(grid.cell(x[i], y[i], z[i]));
-  return cell;
 }
+
+}  // namespace
 
 /// Cell-ordered copy of the positions: the particles of a cell are contiguous, so the distance
 /// loop reads plain arrays (no gathers) and vectorises.
 struct CellOrderedPositions {
   std::vector<double> x, y, z;
-  CellOrderedPositions(const CellBuckets& b, const particles::VecPtr& r)
-      : x(b.items.size()), y(b.items.size()), z(b.items.size()) {
+  void fill(const CellBuckets& b, const particles::VecPtr& r) {
     const Index n = static_cast<Index>(b.items.size());
+    x.resize(b.items.size()), y.resize(b.items.size()), z.resize(b.items.size());
 #pragma omp parallel for schedule(static)
     for (Index k = 0; k < n; ++k) {
       const Index j = b.items[k];
@@ -58,6 +59,17 @@ struct CellOrderedPositions {
     }
   }
 };
+
+/// Scratch arrays of a rebuild, kept between rebuilds (no allocation, page faults or zero fill
+/// per rebuild; the peak memory is the same, perf/README.md "Memory").
+struct NeighbourSearch::Scratch {
+  std::vector<std::size_t> cell;
+  CellBuckets buckets;
+  CellOrderedPositions pos;
+  std::vector<Index> count;
+};
+
+namespace {
 
 /// Finds the neighbours of particle i over the 27-cell stencil. The stencil cells are visited in
 /// ascending Morton key, so with Morton-sorted locals the local neighbours come in ascending index
@@ -153,12 +165,16 @@ class StencilWalk {
 
 }  // namespace
 
+NeighbourSearch::~NeighbourSearch() = default;
+NeighbourSearch::NeighbourSearch(NeighbourSearch&&) noexcept = default;
+NeighbourSearch& NeighbourSearch::operator=(NeighbourSearch&&) noexcept = default;
+
 std::uint64_t NeighbourSearch::morton_key(std::uint32_t cx, std::uint32_t cy, std::uint32_t cz) {
   return morton_interleave(cx, cy, cz);
 }
 
 NeighbourSearch::NeighbourSearch(const Params& params, const Box& box)
-    : params_(params), box_(box) {
+    : params_(params), box_(box), scratch_(std::make_unique<Scratch>()) {
   if (!(params_.support > 0) || !(params_.skin >= 0))
     throw std::invalid_argument("neighbour search: support must be > 0 and skin >= 0");
   if (params_.lane < 1) throw std::invalid_argument("neighbour search: lane must be >= 1");
@@ -226,8 +242,10 @@ void NeighbourSearch::sort_locals(ParticleStore& store, const CellGrid& grid) {
   const Index n = store.n_local();
   const particles::VecPtr r = store.r();
   // Bucket sort: particles by cell (stable), then the occupied cells by Morton key. O(N + C log C).
-  const std::vector<std::size_t> cell = cells_of(grid, r.x, r.y, r.z, n);
-  const CellBuckets buckets = bucket_by_cell(cell, grid.count());
+  std::vector<std::size_t>& cell = scratch_->cell;
+  cells_of(grid, r.x, r.y, r.z, n, cell);
+  CellBuckets& buckets = scratch_->buckets;
+  bucket_by_cell(cell, grid.count(), buckets);
   std::vector<std::pair<std::uint64_t, std::size_t>> occupied;
   for (std::size_t c = 0; c < grid.count(); ++c)
     if (buckets.start[c] != buckets.start[c + 1]) occupied.emplace_back(grid.key(grid.coord(c)), c);
@@ -279,13 +297,18 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   const Index n = store.n_local(), n_all = store.size(), lane = params_.lane;
   built_index_ = n_all + 1;  // locals, ghosts and the dummy at index n_all
   const particles::VecPtr r = store.r();
-  const std::vector<std::size_t> cell = cells_of(grid, r.x, r.y, r.z, n_all);
-  const CellBuckets buckets = bucket_by_cell(cell, grid.count());
-  const CellOrderedPositions pos(buckets, r);
+  std::vector<std::size_t>& cell = scratch_->cell;
+  cells_of(grid, r.x, r.y, r.z, n_all, cell);
+  CellBuckets& buckets = scratch_->buckets;
+  bucket_by_cell(cell, grid.count(), buckets);
+  CellOrderedPositions& pos = scratch_->pos;
+  pos.fill(buckets, r);
 
   // Pass 1: row lengths.
-  offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
-  std::vector<Index> count(static_cast<std::size_t>(n));
+  offsets_.resize(static_cast<std::size_t>(n) + 1);
+  offsets_[0] = 0;
+  std::vector<Index>& count = scratch_->count;
+  count.resize(static_cast<std::size_t>(n));
 #pragma omp parallel
   {
     StencilWalk walk(grid, buckets, r, pos, list_radius());
@@ -301,21 +324,33 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
     throw std::overflow_error("neighbour list: more entries than the Index type can hold");
 
   // Pass 2: fill, sort a row only if the walk did not already give ascending j, pad with the dummy.
-  neighbours_.resize(static_cast<std::size_t>(offsets_[n]));
+  // Growth with 10 % slack: std::vector's resize would double the capacity of the largest array
+  // of the run when the list grows by a few rows (perf/README.md "Memory").
+  const auto entries = static_cast<std::size_t>(offsets_[n]);
+  if (entries > neighbours_.capacity()) {
+    AlignedVector<Index> fresh;
+    fresh.reserve(entries + entries / 10);
+    neighbours_.swap(fresh);  // contents are rebuilt below: nothing to copy
+  }
+  neighbours_.resize(entries);
   const Index dummy = store.dummy();
   const std::int64_t* id = store.id();
   const bool by_id = params_.rows_by_id;
 #pragma omp parallel
   {
     StencilWalk walk(grid, buckets, r, pos, list_radius());
+    std::vector<std::pair<std::int64_t, Index>> keyed;  // (id, j): ids loaded once per entry
 #pragma omp for schedule(static)
     for (Index i = 0; i < n; ++i) {
       const std::span<const Index> found = walk.collect(i, cell[i]);
       Index* row = neighbours_.data() + offsets_[i];
-      Index* out = std::copy(found.begin(), found.end(), row);
-      if (by_id)
-        std::sort(row, out, [id](Index p, Index q) { return id[p] < id[q] || (id[p] == id[q] && p < q); });
-      else if (!std::is_sorted(row, out))
+      Index* out = row + found.size();
+      if (by_id) {  // by (id, index), ties (periodic images of one particle) by index
+        keyed.resize(found.size());
+        for (std::size_t q = 0; q < found.size(); ++q) keyed[q] = {id[found[q]], found[q]};
+        std::sort(keyed.begin(), keyed.end());
+        for (std::size_t q = 0; q < found.size(); ++q) row[q] = keyed[q].second;
+      } else if (std::copy(found.begin(), found.end(), row); !std::is_sorted(row, out))
         std::sort(row, out);
       std::fill(out, neighbours_.data() + offsets_[i + 1], dummy);
     }

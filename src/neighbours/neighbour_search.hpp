@@ -12,6 +12,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/aligned.hpp"
@@ -74,6 +75,9 @@ struct Stats {
 class NeighbourSearch {
  public:
   NeighbourSearch(const Params& params, const Box& box);
+  ~NeighbourSearch();
+  NeighbourSearch(NeighbourSearch&&) noexcept;
+  NeighbourSearch& operator=(NeighbourSearch&&) noexcept;
 
   /// Ghosts from other ranks (not owned; nullptr: none). Set before the first rebuild.
   void set_halo(Halo* halo) { halo_ = halo; }
@@ -130,6 +134,8 @@ class NeighbourSearch {
   std::vector<std::array<Real, 3>> ghost_shift_;
   AlignedVector<Index> offsets_, neighbours_;
   bool built_ = false;
+  struct Scratch;  // rebuild arrays kept between rebuilds (neighbour_search.cpp)
+  std::unique_ptr<Scratch> scratch_;
 };
 
 }  // namespace jetsph::neighbours

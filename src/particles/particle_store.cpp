@@ -118,17 +118,22 @@ void ParticleStore::compact(std::span<const char> keep) {
   for (Index i = 0; i < n_local_; ++i)
     if (keep[i]) order.push_back(i);
   // Compaction is a permutation onto a shorter range; every field is kept, not only SORT ones.
-  auto gather = [&](auto& vec) {
-    for (std::size_t k = 0; k < order.size(); ++k) vec[k] = vec[order[k]];  // order[k] >= k
+  const Index kept = static_cast<Index>(order.size());
+  auto gather = [&](auto& vec, auto& tmp) {
+    tmp.resize(vec.size());
+#pragma omp parallel for schedule(static)
+    for (Index k = 0; k < kept; ++k) tmp[k] = vec[order[k]];
+    for (std::size_t k = kept; k < vec.size(); ++k) tmp[k] = vec[k];  // tail as the in-place gather left it
+    vec.swap(tmp);  // tmp now holds the old array: the scratch of the next field
   };
   for (int f = 0; f < field_count; ++f) {
     Column& c = cols_[f];
     if (!c.allocated) continue;
     const auto& fi = field_table[f];
-    if (fi.type == FieldType::I) gather(c.i32);
-    else if (fi.type == FieldType::L) gather(c.i64);
+    if (fi.type == FieldType::I) gather(c.i32, scratch_i32_);
+    else if (fi.type == FieldType::L) gather(c.i64, scratch_i64_);
     else
-      for (int k = 0; k < components(fi.type); ++k) gather(c.real[k]);
+      for (int k = 0; k < components(fi.type); ++k) gather(c.real[k], scratch_real_);
   }
   n_local_ = static_cast<Index>(order.size());
   n_ghost_ = 0;
@@ -138,21 +143,24 @@ void ParticleStore::compact(std::span<const char> keep) {
 void ParticleStore::permute(std::span<const Index> order) {
   assert(static_cast<Index>(order.size()) == n_local_);
   n_ghost_ = 0;
-  auto apply = [&](auto& vec) {
-    using T = typename std::decay_t<decltype(vec)>::value_type;
-    AlignedVector<T> tmp(vec.size());
-    for (Index i = 0; i < n_local_; ++i) tmp[i] = vec[order[i]];
-    for (std::size_t i = n_local_; i < vec.size(); ++i) tmp[i] = vec[i];
+  // Gather into a scratch array kept by the store (no allocation or fresh pages per rebuild),
+  // one OpenMP loop per array; then swap, so the old array is the scratch of the next field.
+  const Index n = n_local_;
+  auto apply = [&](auto& vec, auto& tmp) {
+    tmp.resize(vec.size());
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) tmp[i] = vec[order[i]];
+    for (std::size_t i = n; i < vec.size(); ++i) tmp[i] = vec[i];
     vec.swap(tmp);
   };
   for (int f = 0; f < field_count; ++f) {
     Column& c = cols_[f];
     const auto& fi = field_table[f];
     if (!c.allocated || !(fi.flags & SORT)) continue;
-    if (fi.type == FieldType::I) apply(c.i32);
-    else if (fi.type == FieldType::L) apply(c.i64);
+    if (fi.type == FieldType::I) apply(c.i32, scratch_i32_);
+    else if (fi.type == FieldType::L) apply(c.i64, scratch_i64_);
     else
-      for (int k = 0; k < components(fi.type); ++k) apply(c.real[k]);
+      for (int k = 0; k < components(fi.type); ++k) apply(c.real[k], scratch_real_);
   }
   resize_all(n_local_);
 }

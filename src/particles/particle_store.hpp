@@ -94,6 +94,10 @@ class ParticleStore {
   void write_dummy();
 
   std::array<Column, field_count> cols_;
+  // Scratch of permute/compact (one array per element type, swapped with the fields in turn).
+  AlignedVector<Real> scratch_real_;
+  AlignedVector<std::int32_t> scratch_i32_;
+  AlignedVector<std::int64_t> scratch_i64_;
   Index n_local_ = 0;
   Index n_ghost_ = 0;
   ParticleId next_id_ = 0;
