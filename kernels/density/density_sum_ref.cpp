@@ -12,7 +12,7 @@ void density_sum_ref(const DensitySumStage::In& in, const DensitySumStage::Out& 
     const Kernel<K> W(p.h);
     const double rc2 = W.support() * W.support();
     const double self = W.W(0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, row_chunk)
     for (Index i = 0; i < list.n_rows; ++i) {
       if (in.kind[i] != static_cast<std::int32_t>(Kind::fluid)) {
         out.wsum[i] = Real(0);

@@ -57,7 +57,7 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
   const double w0 = ker.W(0.0);
   const double cover_r2 = (prm.cover_radius_dx * prm.dx) * (prm.cover_radius_dx * prm.dx);
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != kind_fluid) {  // wall / buffer rows: neutral (§4: they count as liquid)
       out.colour[i] = 1;
@@ -160,7 +160,7 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
   const double delta_off = prm.delta_off_dx * prm.dx;
   const double d_none = surface_distance_none_in_rc * rc;
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != kind_fluid) {
       out.gx[i] = 0; out.gy[i] = 0; out.gz[i] = 0;
@@ -236,7 +236,7 @@ void curvature_impl(const CurvatureStage::In& in, const CurvatureStage::Out& out
     return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
   };
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (!in_band(i)) {  // κ = 0 outside B (and on wall / buffer rows)
       out.kappa[i] = 0;
@@ -276,7 +276,7 @@ void curvature_extension_impl(const CurvatureExtensionStage::In& in,
     return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
   };
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     const double g2 = double(in.gx[i]) * in.gx[i] + double(in.gy[i]) * in.gy[i] +
                       double(in.gz[i]) * in.gz[i];
@@ -340,7 +340,7 @@ void surface_force_ref(const SurfaceForceStage::In& in, const SurfaceForceStage:
                        const PairListView& list, const SurfaceForceStage::Params& prm) {
   require_h(prm.h, "surface_force");
   const double g_min2 = (prm.F_min / prm.h) * (prm.F_min / prm.h);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     const double g2 = double(in.gx[i]) * in.gx[i] + double(in.gy[i]) * in.gy[i] +
                       double(in.gz[i]) * in.gz[i];  // [5]

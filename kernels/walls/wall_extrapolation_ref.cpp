@@ -12,7 +12,7 @@ void wall_extrapolation_ref(const WallExtrapolationStage::In& in, const WallExtr
   with_kernel(p.kernel, [&]<KernelKind K>() {
     const Kernel<K> W(p.h);
     const double rc2 = W.support() * W.support();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, row_chunk)
     for (Index w = 0; w < list.n_rows; ++w) {
       if (in.kind[w] == fluid) continue;
       double sw = 0, sp = 0, svx = 0, svy = 0, svz = 0;

@@ -17,4 +17,10 @@ struct PairListView {
   Index n_index = 0;
 };
 
+/// OpenMP chunk of the row loops: schedule(static, row_chunk) deals rows out round-robin, so that
+/// threads get equal shares of fluid and wall rows, whose costs differ by stage (with plain
+/// static halves of a Morton-ordered dam break one thread held ~80 % of the fluid rows;
+/// perf/README.md "OpenMP"). Rows are independent: the schedule does not change any result.
+inline constexpr int row_chunk = 256;
+
 }  // namespace jetsph

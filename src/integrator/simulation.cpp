@@ -276,7 +276,7 @@ void Simulation::compute_forces() {
     Real* p = s.p();
     const auto& eos = model_.eos;
     const double norm = model_.density_norm;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, row_chunk)  // fluid rows only: deal them out evenly
     for (Index i = 0; i < n; ++i) {
       if (kind[i] != kFluid) continue;
       rho[i] = Real(double(corr[i]) * m[i] * wsum[i] / norm);

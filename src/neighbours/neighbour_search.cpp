@@ -312,7 +312,7 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
 #pragma omp parallel
   {
     StencilWalk walk(grid, buckets, r, pos, list_radius());
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, row_chunk)
     for (Index i = 0; i < n; ++i) count[i] = walk.count(i, cell[i]);
   }
   long long pairs = 0;
@@ -340,7 +340,7 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   {
     StencilWalk walk(grid, buckets, r, pos, list_radius());
     std::vector<std::pair<std::int64_t, Index>> keyed;  // (id, j): ids loaded once per entry
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, row_chunk)
     for (Index i = 0; i < n; ++i) {
       const std::span<const Index> found = walk.collect(i, cell[i]);
       Index* row = neighbours_.data() + offsets_[i];
