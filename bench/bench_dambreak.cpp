@@ -51,7 +51,7 @@ void BM_dambreak_step(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
-  scene::Scene scene = scene::Scene::from_file(dambreak_scene(), {"output.snapshots=false"});
+  scene::Scene scene = scene::Scene::from_file(dambreak_scene());
   integrator::Simulation sim(scene);
   scene.finish();
   sim.step();  // warm: the a⁰ force pass, the first lists, the record buffers
