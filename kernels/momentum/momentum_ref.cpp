@@ -14,7 +14,7 @@ void momentum_ref(const MomentumStage::In& in, const MomentumStage::Out& out, co
     const Kernel<K> W(p.h);
     const double rc2 = W.support() * W.support();
     const double W_dx = p.stress > 0 ? W.W(p.dx) : 1.0;  // W(dx) of the artificial stress
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, row_chunk)
     for (Index i = 0; i < list.n_rows; ++i) {
       if (in.kind[i] != static_cast<std::int32_t>(Kind::fluid)) {
         out.ax[i] = out.ay[i] = out.az[i] = Real(0);
