@@ -356,7 +356,7 @@ TEST(Nozzle, BlocksOverrideTheNozzleSiteBySite) {
 /// A jet scene's [inflow]/[outlet]/[vibration] agree with nozzle_layout at its dx, and its
 /// particle counts are the §10 row of that dx without the jet region (see the counts test).
 void expect_scene_agrees_with_layout(const std::string& file, double dx, int liquid_and_buffer, int n_buffer,
-                                     int walls) {
+                                     int walls, double amplitude) {
   SCOPED_TRACE(file);
   auto scene = scene::Scene::from_file(std::string(JETSPH_SOURCE_DIR) + "/" + file);
   integrator::Simulation sim(scene);
@@ -385,7 +385,10 @@ void expect_scene_agrees_with_layout(const std::string& file, double dx, int liq
   EXPECT_NEAR(outlet->params().radius, l.stray_radius, z_tol);
   EXPECT_GT(outlet->params().z_max, l.z_top);
   EXPECT_NEAR(vibration->params().region_z_min, l.z_reservoir, z_tol);
-  EXPECT_NEAR(vibration->params().amplitude, 22e-6, 1e-12);
+  EXPECT_NEAR(vibration->params().amplitude, amplitude, 1e-12);
+  // Buffer speeds: the E31 profile, times the start-up ramp at t = 0 when the scene ramps.
+  const double ramp0 = inflow->ramp(0.0);
+  if (p->at_rest) EXPECT_GT(inflow->params().ramp_time, 0.0) << "a nozzle started at rest needs the inflow ramp";
   // Particles: the nozzle of the §10 15 µm row without the jet region (see the counts test).
   auto& st = sim.store();
   int fluid = 0, wall = 0, buffer = 0;
@@ -393,7 +396,7 @@ void expect_scene_agrees_with_layout(const std::string& file, double dx, int liq
     const auto k = st.kind()[i];
     (k == kFluid ? fluid : k == kWall ? wall : buffer) += 1;
     if (k == kBuffer) {  // Inflow::initialise re-set them: same profile as the builder's
-      EXPECT_NEAR(st.v().z[i], l.velocity_z(st.r().x[i], st.r().y[i], st.r().z[i]), 1e-5 * l.v_b);
+      EXPECT_NEAR(st.v().z[i], ramp0 * l.velocity_z(st.r().x[i], st.r().y[i], st.r().z[i]), 1e-5 * l.v_b);
     }
   }
   EXPECT_EQ(fluid + buffer, liquid_and_buffer);
@@ -402,12 +405,13 @@ void expect_scene_agrees_with_layout(const std::string& file, double dx, int liq
 }
 
 TEST(Nozzle, QuickJetSceneAgreesWithTheLayout) {
-  expect_scene_agrees_with_layout("cases/jet/quick.toml", 15e-6, 11080, 3 * 316, 10276);
+  // A0 = 44 µm: 2 × the §7.4 default (cases/jet/README.md "Quick case: numerics").
+  expect_scene_agrees_with_layout("cases/jet/quick.toml", 15e-6, 11080, 3 * 316, 10276, 44e-6);
 }
 
 TEST(Nozzle, ReferenceJetSceneAgreesWithTheLayout) {
   // dx = 10 µm: 37 380 liquid + buffer (3 layers of 716 sites inside R_res = 15 dx), 20 544 walls.
-  expect_scene_agrees_with_layout("cases/jet/reference.toml", 10e-6, 37380, 3 * 716, 20544);
+  expect_scene_agrees_with_layout("cases/jet/reference.toml", 10e-6, 37380, 3 * 716, 20544, 22e-6);
 }
 
 TEST(Nozzle, SimulationLaysTheNozzleThenTheBlocks) {
