@@ -27,7 +27,9 @@ jet = os.path.join(source, "cases", "jet", "quick.toml")
 env = dict(os.environ, OMP_NUM_THREADS="1")
 failures, checked = [], 0
 DAM = ["--set", "run.max_steps=30", "--set", "run.output_interval=0.0"]
-JET = ["--set", "run.end_time=1.2e-6", "--set", "inflow.flow_rate=5e-7"]
+# quick.toml starts at rest with a 100 µs inflow ramp: start flowing, no ramp, so re-seeds are pending early.
+JET = ["--set", "run.end_time=1.2e-6", "--set", "inflow.flow_rate=5e-7", "--set", "inflow.ramp_time=0.0", "--set", "fluid.sound_speed=110.0",
+       "--set", 'geometry.nozzle.start="flowing"']
 
 
 def fail(msg):

@@ -30,7 +30,8 @@ source = os.environ["JETSPH_SOURCE_DIR"]
 binary = os.environ["JETSPH_BINARY"]
 jet = os.path.join(source, "cases", "jet", "quick.toml")
 env = dict(os.environ, OMP_NUM_THREADS="1")
-SET = ["run.end_time=1.2e-6", "inflow.flow_rate=5e-7", "checkpoint.every_steps=21",
+SET = ["run.end_time=1.2e-6", "inflow.flow_rate=5e-7", "inflow.ramp_time=0.0", "fluid.sound_speed=110.0", 'geometry.nozzle.start="flowing"',
+       "checkpoint.every_steps=21",
        "analysis.sample_interval=1e-7", "analysis.t_exclude=2e-7", "analysis.link_factor=0.9",
        "analysis.n_min=1", 'analysis.station="fixed"', "analysis.station_z=1.55e-4", "analysis.z_exit=1.7e-4"]
 ARGS = [a for s in SET for a in ("--set", s)]
