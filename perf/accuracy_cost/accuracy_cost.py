@@ -37,6 +37,7 @@ import subprocess
 import sys
 import time
 import tomllib
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -183,14 +184,16 @@ CASES = {
     "drop": Case("drop", "cases/validation/oscillating_drop/oscillating_drop.toml", 1.0e-5,
                  ["run.output_interval=4e-6"],
                  {1.6e-5: [], 1.3333333e-5: [], 1.0e-5: [], 8.0e-6: [], 6.6666667e-6: []},
-                 [1.3333333e-5, 1.0e-5, 8.0e-6], measure_drop, "omega (n = 2, Rayleigh/Lamb)"),
+                 [1.6e-5, 1.3333333e-5, 1.0e-5, 8.0e-6, 6.6666667e-6], measure_drop, "omega (n = 2, Rayleigh/Lamb)"),
     # R0 = 75 µm, λ = 675 µm: dx must divide λ and the centre z_c = 337.5 µm must be a cell corner:
     # dx = 15 (R0 = 5 dx, baseline), 12.5 (6 dx), 11.25 (6.7 dx), 7.5 µm (10 dx). 10 µm does not fit.
     "rp": Case("rp", "cases/validation/rayleigh_plateau/rayleigh_plateau.toml", 1.5e-5,
                ["run.output_interval=1e-5"],
                {1.5e-5: [], 1.25e-5: [], 1.125e-5: [], 7.5e-6: []},
-               [1.5e-5, 1.25e-5], measure_rp, "growth rate (E34)"),
+               [1.5e-5, 1.25e-5, 1.125e-5], measure_rp, "growth rate (E34)"),
 }
+
+JOBS = 1  # simulations running at once (--jobs), recorded with every run
 
 TS_KEYS = {"acoustic": 0.25, "surface_tension": 0.25, "viscous": 0.125, "body": 0.25}  # defaults
 
@@ -216,9 +219,9 @@ def settings(quick: bool) -> list[Setting]:
         base = Setting(key, "baseline", "baseline", "double, cubic_spike, E4 c_s, dt x1, skin 0.3")
         s = [base, Setting(key, "float", "precision", "float", binary="release-float")]
         kernels = ["quintic", "wendland_c2"]
-        cs = [1.5] if quick else [0.75, 1.5, 2.0]
-        dts = ([0.5, 1.5] if key == "drop" else [0.5]) if quick else [0.5, 1.5, 2.0]
-        skins = [0.6] if quick else [0.1, 0.6, 1.0]
+        cs = [0.75, 1.5] if quick else [0.75, 1.5, 2.0]
+        dts = [0.5, 1.5] if quick else [0.5, 1.5, 2.0]
+        skins = [0.1, 0.6] if quick else [0.1, 0.6, 1.0]
         ladder = case.quick_ladder if quick else list(case.ladder)
         s += [Setting(key, k, "kernel", k, kernel=k) for k in kernels]
         s += [Setting(key, f"cs_x{f:g}", "sound speed", f"x{f:g}", cs_factor=f) for f in cs]
@@ -302,7 +305,8 @@ def run_one(st: Setting, work: Path, keep: bool) -> dict:
            "kernel": st.kernel or "cubic_spike", "dx_um": (st.dx or case.dx0) * 1e6,
            "c_s": (st.cs_factor or 1.0) * cs0, "dt_factor": st.dt_factor or 1.0,
            "skin_dx": 0.3 if st.skin is None else st.skin, "rc": p.returncode,
-           "cpu_s": ru.ru_utime + ru.ru_stime, "elapsed_s": elapsed, "overrides": ov}
+           "cpu_s": ru.ru_utime + ru.ru_stime, "elapsed_s": elapsed, "overrides": ov, "jobs": JOBS,
+           "loadavg_1min": os.getloadavg()[0]}
     summ = d / "summary.json"
     if summ.exists():
         r = json.loads(summ.read_text())["run"]
@@ -448,10 +452,13 @@ def main():
     ap.add_argument("--only", default="", help="comma list of setting names to run (e.g. baseline,float)")
     ap.add_argument("--work", default=str(ROOT / "build" / "accuracy_cost"), help="run folders (resumable)")
     ap.add_argument("--out", default=str(HERE), help="where results.csv, results.md, pareto.png go")
+    ap.add_argument("--jobs", type=int, default=1, help="simulations at once (each 1 thread, nice 15)")
     ap.add_argument("--keep-snapshots", action="store_true")
     ap.add_argument("--report-only", action="store_true")
     ap.add_argument("--list", action="store_true", help="print the runs and their overrides, run nothing")
     a = ap.parse_args()
+    global JOBS
+    JOBS = a.jobs
     work, out = Path(a.work), Path(a.out)
     cases = a.cases.split(",")
     todo = [s for s in settings(a.quick) if s.case in cases and (not a.only or s.name in a.only.split(","))]
@@ -460,11 +467,18 @@ def main():
             print(f"{s.case:5s} {s.name:14s} {s.binary:14s} {overrides(s, CASES[s.case], 1.0)}")
         return
     if not a.report_only:
-        for b in {s.binary for s in todo} | {"release"}:
-            if not binary_path(b).exists():
-                sys.exit(f"missing {binary_path(b)}: cmake --preset {b} && cmake --build build/{b} -j1 --target jetsph")
-        for s in todo:
-            run_one(s, work, a.keep_snapshots)
+        if not binary_path("release").exists():
+            sys.exit(f"missing {binary_path('release')}: cmake --preset release && cmake --build build/release -j1 --target jetsph")
+        missing = {s.binary for s in todo if not binary_path(s.binary).exists()}
+        for b in missing:
+            print(f"missing {binary_path(b)} (cmake --preset {b}; cmake --build build/{b} -j1 --target jetsph): "
+                  "its runs are skipped, rerun later to add them", file=sys.stderr)
+        runnable = [s for s in todo if s.binary not in missing]
+        for c in {s.case for s in runnable}:
+            baseline_cs(CASES[c], binary_path("release"), work)
+        # --jobs runs at once, each 1 thread under nice 15; compare CPU seconds across jobs, not wall.
+        with ThreadPoolExecutor(max_workers=a.jobs) as pool:
+            list(pool.map(lambda s: run_one(s, work, a.keep_snapshots), runnable))
     report(work, out, {(s.case, s.name) for s in todo} if not a.report_only else None)
 
 
