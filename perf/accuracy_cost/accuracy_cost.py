@@ -126,7 +126,20 @@ def measure_drop(run_dir: Path, dx: float) -> dict:
     return {"value": om, "theory": omega_th, "err_pct": 100 * (om / omega_th - 1),
             "beta": be, "beta_theory": beta_th, "beta_err_pct": 100 * (be / beta_th - 1),
             "periods": float(t[-1] * om / (2 * math.pi)), "fit_rms_over_amp": rms / amp,
-            "samples": int(len(t)), "R_m": R}
+            "samples": int(len(t)), "R_m": R, "n0": n, "n_end": len(snaps[-1][1])}
+
+
+def validity(rec: dict) -> str:
+    """The test's acceptance of a drop fit (test_oscillating_drop.cpp): residual < 0.25 amplitude,
+    at least two periods, ω inside the searched range. A run that fails it did not oscillate as an
+    n = 2 mode; it gets no error figure and is left off the front."""
+    if rec.get("status") != "ok" or rec["case"] != "drop":
+        return rec.get("status", "")
+    if rec["fit_rms_over_amp"] >= 0.25:
+        return f"not a damped cosine (fit rms/amp = {rec['fit_rms_over_amp']:.2f})"
+    if rec["periods"] < 2 or not 0.5 <= rec["value"] / rec["theory"] <= 1.5:
+        return f"fit outside range (omega = {rec['value']:.0f} 1/s, {rec['periods']:.1f} periods)"
+    return "ok"
 
 
 def measure_rp(run_dir: Path, dx: float) -> dict:
@@ -160,7 +173,7 @@ def measure_rp(run_dir: Path, dx: float) -> dict:
         raise RuntimeError(f"{len(sel_t)} samples between 1.5 A0 and 0.3 R_eq (A: {As[0]:.3g} .. {max(As):.3g})")
     om = float(np.polyfit(sel_t, sel_y, 1)[0])
     return {"value": om, "theory": omega_th, "err_pct": 100 * (om / omega_th - 1), "samples": len(sel_t),
-            "A0_m": A0, "R_eq_m": R_eq, "kR": x}
+            "A0_m": A0, "R_eq_m": R_eq, "kR": x, "n0": n, "n_end": int((snaps[-1][2] == 0).sum())}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -318,6 +331,7 @@ def run_one(st: Setting, work: Path, keep: bool) -> dict:
         try:
             rec.update(case.measure(d, st.dx or case.dx0))
             rec["status"] = "ok"
+            rec["status"] = validity(rec)
         except Exception as e:  # noqa: BLE001 - a run that cannot be measured is recorded as such
             rec["status"] = f"unmeasurable: {e}"
     else:
@@ -352,7 +366,7 @@ def pareto(recs: list[dict], cost: str) -> set[str]:
 
 
 COLUMNS = ["case", "setting", "factor", "level", "precision", "kernel", "dx_um", "c_s", "dt_factor", "skin_dx",
-           "status", "value", "theory", "err_pct", "beta_err_pct", "particles", "steps", "wall_s", "output_s",
+           "status", "value", "theory", "err_pct", "beta_err_pct", "n0", "n_end", "particles", "steps", "wall_s", "output_s",
            "cpu_s", "particle_steps_per_s", "particle_steps_per_cpu_s", "front_wall", "front_cpu"]
 
 
@@ -361,6 +375,7 @@ def report(work: Path, out: Path, names: set[tuple[str, str]] | None):
     for f in sorted(glob.glob(str(work / "*" / "*" / "metrics.json"))):
         r = json.loads(Path(f).read_text())
         if names is None or (r["case"], r["setting"]) in names:
+            r["status"] = validity(r)
             recs.append(r)
     if not recs:
         print("no finished runs")
@@ -389,20 +404,33 @@ def report(work: Path, out: Path, names: set[tuple[str, str]] | None):
     for c, rs in by_case.items():
         base = next((r for r in rs if r["setting"] == "baseline" and "particle_steps_per_cpu_s" in r), None)
         lines.append(f"\n### {c}: {CASES[c].what}\n")
-        lines.append("| setting | particles | steps | measured / theory [1/s] | error % | wall s | CPU s | "
+        lines.append("| setting | particles (lost) | steps | measured / theory [1/s] | error % | wall s | CPU s | "
                      "p-steps/s (CPU) | vs baseline | front (CPU / wall) |")
         lines.append("|---|---|---|---|---|---|---|---|---|---|")
         for r in rs:
             rel = (r["particle_steps_per_cpu_s"] / base["particle_steps_per_cpu_s"]
                    if base and "particle_steps_per_cpu_s" in r else float("nan"))
-            meas = (f"{r['value']:.0f} / {r['theory']:.0f}" if r.get("status") == "ok" else r.get("status", "")[:60])
+            meas = (f"{r['value']:.0f} / {r['theory']:.0f}" if r.get("status") == "ok" else r.get("status", "")[:70])
             err = fmt(r.get("err_pct"), "+.1f")
             if r["case"] == "drop" and r.get("status") == "ok":
                 err += f" (β {r['beta_err_pct']:+.0f})"
-            lines.append(f"| {r['setting']} ({r['level']}) | {fmt(r.get('particles'), 'd')} | {fmt(r.get('steps'), 'd')} | "
+            lost = f" ({r['n0'] - r['n_end']})" if "n0" in r else ""
+            lines.append(f"| {r['setting']} ({r['level']}) | {fmt(r.get('n0', r.get('particles')), 'd')}{lost} | {fmt(r.get('steps'), 'd')} | "
                          f"{meas} | {err} | {fmt(r.get('wall_s'), '.1f')} | {fmt(r.get('cpu_s'), '.1f')} | "
                          f"{fmt(r.get('particle_steps_per_cpu_s'), '.3g')} | {fmt(rel, '.2f')} | "
                          f"{r['front_cpu'] or '·'} / {r['front_wall'] or '·'} |")
+        # What each step up the resolution ladder costs.
+        lad = sorted((r for r in rs if r["factor"] in ("baseline", "resolution") and r.get("status") == "ok"
+                      and "cpu_s" in r), key=lambda r: -r["dx_um"])
+        if len(lad) > 1:
+            lines.append(f"\n{c} resolution ladder, step by step (CPU time ratio; particle-steps/s ratio):\n")
+            lines.append("| step | |error| % | CPU s | CPU ratio | p-steps/s (CPU) ratio |")
+            lines.append("|---|---|---|---|---|")
+            for a, b in zip(lad, lad[1:]):
+                lines.append(f"| dx {a['dx_um']:.4g} → {b['dx_um']:.4g} µm | {abs(a['err_pct']):.1f} → "
+                             f"{abs(b['err_pct']):.1f} | {a['cpu_s']:.1f} → {b['cpu_s']:.1f} | "
+                             f"×{b['cpu_s'] / a['cpu_s']:.2f} | "
+                             f"×{b['particle_steps_per_cpu_s'] / a['particle_steps_per_cpu_s']:.2f} |")
     (out / "results.md").write_text("\n".join(lines).lstrip() + "\n")
     print((out / "results.md").read_text())
     plot(by_case, out / "pareto.png")
