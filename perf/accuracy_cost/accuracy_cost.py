@@ -230,7 +230,8 @@ def settings(quick: bool) -> list[Setting]:
     out = []
     for key, case in CASES.items():
         base = Setting(key, "baseline", "baseline", "double, cubic_spike, E4 c_s, dt x1, skin 0.3")
-        s = [base, Setting(key, "float", "precision", "float", binary="release-float")]
+        s = [base, Setting(key, "float", "precision", "float", binary="release-float"),
+             Setting(key, "baseline_repeat", "repeat", "the baseline again (cost noise)")]
         kernels = ["quintic", "wendland_c2"]
         cs = [0.75, 1.5] if quick else [0.75, 1.5, 2.0]
         dts = [0.5, 1.5] if quick else [0.5, 1.5, 2.0]
@@ -245,7 +246,7 @@ def settings(quick: bool) -> list[Setting]:
         out += s
     # Cheap and central runs first, so that a cut-off batch still holds the baselines.
     order = {"baseline": 0, "precision": 1, "kernel": 2, "Verlet skin": 3, "sound speed": 4,
-             "time-step factor": 5, "resolution": 6}
+             "time-step factor": 5, "resolution": 6, "repeat": 7}
     return sorted(out, key=lambda st: (order[st.factor], st.case))
 
 
@@ -289,6 +290,15 @@ def overrides(st: Setting, case: Case, cs0: float) -> list[str]:
 def output_seconds(log: str) -> float:
     m = re.search(r"^output\s+([0-9.]+)\s", log, re.M)
     return float(m.group(1)) if m else 0.0
+
+
+def failure_text(log: str, rc: int) -> str:
+    """The run's own stop message (Simulation::check_state's 'run stopped: ...'), else its last lines."""
+    m = re.search(r"run stopped: blow-up at step (\d+) t = (\S+) s.*?: (.*?) \(run\.", log)
+    if m:
+        return f"blew up at step {m.group(1)}, t = {float(m.group(2)) * 1e6:.0f} us: {m.group(3)}"
+    last = [l for l in log.splitlines() if l.strip()][-3:]
+    return f"failed rc={rc}: " + " | ".join(last)[-300:]
 
 
 def run_one(st: Setting, work: Path, keep: bool) -> dict:
@@ -335,12 +345,11 @@ def run_one(st: Setting, work: Path, keep: bool) -> dict:
         except Exception as e:  # noqa: BLE001 - a run that cannot be measured is recorded as such
             rec["status"] = f"unmeasurable: {e}"
     else:
-        last = [l for l in log.splitlines() if l.strip()][-3:]
-        rec["status"] = f"failed rc={p.returncode}: " + " | ".join(last)[-300:]
+        rec["status"] = failure_text(log, p.returncode)
     if "particle_steps_per_s" in rec and rec.get("cpu_s"):
         rec["particle_steps_per_cpu_s"] = rec["particles"] * rec["steps"] / rec["cpu_s"]
     if not keep:
-        for f in glob.glob(str(d / "snap_*.h5")):
+        for f in glob.glob(str(d / "snap_*.h5")) + glob.glob(str(d / "blowup_*.h5")):
             os.remove(f)
         shutil.rmtree(d / "checkpoints", ignore_errors=True)
     metrics_file.write_text(json.dumps(rec, indent=1))
@@ -376,6 +385,9 @@ def report(work: Path, out: Path, names: set[tuple[str, str]] | None):
         r = json.loads(Path(f).read_text())
         if names is None or (r["case"], r["setting"]) in names:
             r["status"] = validity(r)
+            log = Path(f).parent / "run.log"
+            if r["status"].startswith("failed") and log.exists():
+                r["status"] = failure_text(log.read_text(), r["rc"])
             recs.append(r)
     if not recs:
         print("no finished runs")
@@ -388,8 +400,8 @@ def report(work: Path, out: Path, names: set[tuple[str, str]] | None):
         for r in rs:
             r["front_wall"] = "yes" if r["setting"] in fw else ""
             r["front_cpu"] = "yes" if r["setting"] in fc else ""
-    order = {"baseline": 0, "resolution": 1, "precision": 2, "kernel": 3, "sound speed": 4, "time-step factor": 5,
-             "Verlet skin": 6}
+    order = {"baseline": 0, "repeat": 0.5, "resolution": 1, "precision": 2, "kernel": 3, "sound speed": 4,
+             "time-step factor": 5, "Verlet skin": 6}
     recs.sort(key=lambda r: (r["case"], order.get(r["factor"], 9), r.get("dx_um", 0) * -1, r["setting"]))
     with open(out / "results.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
@@ -410,7 +422,7 @@ def report(work: Path, out: Path, names: set[tuple[str, str]] | None):
         for r in rs:
             rel = (r["particle_steps_per_cpu_s"] / base["particle_steps_per_cpu_s"]
                    if base and "particle_steps_per_cpu_s" in r else float("nan"))
-            meas = (f"{r['value']:.0f} / {r['theory']:.0f}" if r.get("status") == "ok" else r.get("status", "")[:70])
+            meas = (f"{r['value']:.0f} / {r['theory']:.0f}" if r.get("status") == "ok" else r.get("status", "")[:90])
             err = fmt(r.get("err_pct"), "+.1f")
             if r["case"] == "drop" and r.get("status") == "ok":
                 err += f" (β {r['beta_err_pct']:+.0f})"

@@ -56,7 +56,7 @@ for quick in (True, False):
         base = set(ac.overrides(ac.Setting(st.case, "baseline", "baseline", ""), case, 10.0))
         mine = set(ac.overrides(st, case, 10.0))
         diff = {o.split("=")[0] for o in mine ^ base}
-        if st.name == "baseline" or st.factor == "precision":
+        if st.factor in ("baseline", "precision", "repeat"):
             check(not diff, f"{st.case}/{st.name} changes {diff}")
         elif st.factor == "time-step factor":
             check(diff == {f"time_step.{k}" for k in ac.TS_KEYS}, f"{st.case}/{st.name} changes {diff}")
