@@ -468,6 +468,13 @@ def plot(by_case, png: Path):
                            marker="*" if r[front_key] else "o", s=140 if r[front_key] else 40, zorder=3)
                 ax.annotate(r["setting"], (r[cost], max(abs(r["err_pct"]), 1e-2)), fontsize=7,
                             xytext=(4, 3), textcoords="offset points")
+            # Runs without an error figure (blow-up, no n = 2 oscillation): crosses along the top.
+            top = 2 * max([abs(r["err_pct"]) for r in ok] + [1.0])
+            for r in by_case[c]:
+                if r.get("status") != "ok" and r.get(cost):
+                    ax.scatter(r[cost], top, color=colours.get(r["factor"], "grey"), marker="x", s=60, zorder=3)
+                    ax.annotate(r["setting"] + " (no result)", (r[cost], top), fontsize=7, xytext=(4, -9),
+                                textcoords="offset points")
             fr = sorted((r for r in ok if r[front_key]), key=lambda r: r[cost])
             ax.step([r[cost] for r in fr], [max(abs(r["err_pct"]), 1e-2) for r in fr], where="post", color="k",
                     lw=1, alpha=0.6, label="Pareto front")
@@ -479,6 +486,7 @@ def plot(by_case, png: Path):
             ax.grid(True, which="both", alpha=0.3)
     handles = [plt.Line2D([], [], marker="o", ls="", color=v, label=k) for k, v in colours.items()]
     handles.append(plt.Line2D([], [], marker="*", ls="", color="grey", markersize=12, label="on the front"))
+    handles.append(plt.Line2D([], [], marker="x", ls="", color="grey", label="no result (top row)"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     fig.savefig(png, dpi=110)
