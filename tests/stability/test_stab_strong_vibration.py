@@ -12,7 +12,7 @@ XFAIL = {
     "pair_ff": "fluid particles pair up at the exit and in the young jet (and in the capillary): measured min 0.020 dx; in the no-vibration run 2021 of 6696 fluid particles have a neighbour closer than 0.5 dx at 150 µs, pairs of consecutive ids down to 1e-4 dx (README.md)",
     "in_wall": "fluid particles enter the staircase of the lattice-built wall surface: r up to 1.193 R in the bore (< R + dx: the past-the-first-layer check passes) and fluid emitted by the inflow at r = 1.001 R_res at the buffer interface (README.md)",
     "pair_fw": "fluid particles come within 0.34 dx of wall particles (measured; README.md)",
-    "rho_all": "measured at 5 A0 (110 µm): ρ in [876, 1131] kg/m³; not yet measured at 2 A0 (README.md)",
-    "rho_most": "same cause: 98.7 % of the fluid within ±5 % at 50 µs (measured)",
+    "rho_all": "measured at 2 A0 (44 µm): ρ in [949.1, 1106.0] kg/m³ in the 150 µs start-up (README.md)",
+    "rho_most": "measured at 2 A0: worst 99.52 % within ±5 %",
 }
 st.jet_case("strong_vibration", overrides, 5.5, st.FULL_NOZZLE, xfail=XFAIL)
