@@ -81,6 +81,30 @@ struct ColourMatrixStage {
   /// |simd − ref| <= tol · max|ref| per field (Real = double); L⁻¹ amplifies by up to 1/det_min.
   static constexpr double tol = 1e-10;
 };
+/// E18's per-row epilogue, shared by the reference and the SIMD version: L_i⁻¹ by cofactors in
+/// double, or I when det L < det_min or the row has fewer than min_neighbours real neighbours;
+/// writes Linv (and det_L if requested) of row i.
+inline void store_correction_inverse(const ColourMatrixStage::Out& out, Index i, double lxx, double lxy, double lxz,
+                                     double lyy, double lyz, double lzz, int n_real,
+                                     const ColourMatrixStage::Params& prm) {
+  const double cxx = lyy * lzz - lyz * lyz;
+  const double cxy = lxz * lyz - lxy * lzz;
+  const double cxz = lxy * lyz - lxz * lyy;
+  const double det = lxx * cxx + lxy * cxy + lxz * cxz;
+  if (det < prm.det_min || n_real < prm.min_neighbours) {
+    out.Linv_xx[i] = 1; out.Linv_xy[i] = 0; out.Linv_xz[i] = 0;
+    out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
+  } else {
+    const double inv = 1.0 / det;
+    out.Linv_xx[i] = Real(cxx * inv);
+    out.Linv_xy[i] = Real(cxy * inv);
+    out.Linv_xz[i] = Real(cxz * inv);
+    out.Linv_yy[i] = Real((lxx * lzz - lxz * lxz) * inv);
+    out.Linv_yz[i] = Real((lxy * lxz - lxx * lyz) * inv);
+    out.Linv_zz[i] = Real((lxx * lyy - lxy * lxy) * inv);
+  }
+  if (out.det_L) out.det_L[i] = Real(det);
+}
 void colour_matrix_ref(const ColourMatrixStage::In&, const ColourMatrixStage::Out&,
                        const PairListView&, const ColourMatrixStage::Params&);
 /// SIMD version (simd.hpp): `arch` one of compiled_archs() this CPU runs; best = the widest.
@@ -134,6 +158,14 @@ struct ColourGradientStage {
   /// n̂ normalisation amplifies rounding where |n| is small.
   static constexpr double tol = 1e-10;
 };
+/// The E16 tie rule of the reference and the SIMD version: j before s by position (x, then y,
+/// then z); s < 0 (none yet) comes last. It depends neither on the particle order nor on the rank layout.
+inline bool surface_position_before(const ColourGradientStage::In& in, Index j, Index s) {
+  if (s < 0) return true;
+  if (in.x[j] != in.x[s]) return in.x[j] < in.x[s];
+  if (in.y[j] != in.y[s]) return in.y[j] < in.y[s];
+  return in.z[j] < in.z[s];
+}
 void colour_gradient_ref(const ColourGradientStage::In&, const ColourGradientStage::Out&,
                          const PairListView&, const ColourGradientStage::Params&);
 /// SIMD version (simd.hpp): `arch` one of compiled_archs() this CPU runs; best = the widest.

@@ -94,23 +94,7 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
       if (in.m[j] > 0) ++n_real;
     }
     // E18: inverse by cofactors in double; identity if (nearly) singular or too few neighbours.
-    const double cxx = lyy * lzz - lyz * lyz;
-    const double cxy = lxz * lyz - lxy * lzz;
-    const double cxz = lxy * lyz - lxz * lyy;
-    const double det = lxx * cxx + lxy * cxy + lxz * cxz;
-    if (det < prm.det_min || n_real < prm.min_neighbours) {
-      out.Linv_xx[i] = 1; out.Linv_xy[i] = 0; out.Linv_xz[i] = 0;
-      out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
-    } else {
-      const double inv = 1.0 / det;
-      out.Linv_xx[i] = Real(cxx * inv);
-      out.Linv_xy[i] = Real(cxy * inv);
-      out.Linv_xz[i] = Real(cxz * inv);
-      out.Linv_yy[i] = Real((lxx * lzz - lxz * lxz) * inv);
-      out.Linv_yz[i] = Real((lxy * lxz - lxx * lyz) * inv);
-      out.Linv_zz[i] = Real((lxx * lyy - lxy * lxy) * inv);
-    }
-    if (out.det_L) out.det_L[i] = Real(det);
+    store_correction_inverse(out, i, lxx, lxy, lxz, lyy, lyz, lzz, n_real, prm);
     out.colour[i] = Real(c);
 
     // E19 surface flag.
@@ -142,15 +126,6 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
 }
 
 // ---------------------------------------------------------------- pass B: E20, E21, E22, E16
-/// Strict order of two particles by position (x, then y, then z); s < 0 (none yet) comes last.
-/// The E16 tie rule: it does not depend on the particle order, so neither on the rank layout.
-inline bool position_less(const ColourGradientStage::In& in, Index j, Index s) {
-  if (s < 0) return true;
-  if (in.x[j] != in.x[s]) return in.x[j] < in.x[s];
-  if (in.y[j] != in.y[s]) return in.y[j] < in.y[s];
-  return in.z[j] < in.z[s];
-}
-
 template <KernelKind K>
 void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
                           const PairListView& list, const ColourGradientStage::Params& prm) {
@@ -182,7 +157,7 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
       Pair p;
       if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
       const bool fluid_j = in.kind[j] == kind_fluid;
-      if (fluid_j && in.surface[j] && (p.r2 < s_r2 || (p.r2 == s_r2 && position_less(in, j, s)))) {
+      if (fluid_j && in.surface[j] && (p.r2 < s_r2 || (p.r2 == s_r2 && surface_position_before(in, j, s)))) {
         s = j;  // ties broken by position: independent of the row, the particle order and the rank layout
         s_r2 = p.r2;
       }

@@ -78,23 +78,7 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
                  Lzz = hsum(lzz);
     const int n_real = int(hsum(nr));
     // E18 as in colour_matrix_ref.
-    const double cxx = Lyy * Lzz - Lyz * Lyz;
-    const double cxy = Lxz * Lyz - Lxy * Lzz;
-    const double cxz = Lxy * Lyz - Lxz * Lyy;
-    const double det = Lxx * cxx + Lxy * cxy + Lxz * cxz;
-    if (det < prm.det_min || n_real < prm.min_neighbours) {
-      out.Linv_xx[i] = 1; out.Linv_xy[i] = 0; out.Linv_xz[i] = 0;
-      out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
-    } else {
-      const double inv = 1.0 / det;
-      out.Linv_xx[i] = Real(cxx * inv);
-      out.Linv_xy[i] = Real(cxy * inv);
-      out.Linv_xz[i] = Real(cxz * inv);
-      out.Linv_yy[i] = Real((Lxx * Lzz - Lxz * Lxz) * inv);
-      out.Linv_yz[i] = Real((Lxy * Lxz - Lxx * Lyz) * inv);
-      out.Linv_zz[i] = Real((Lxx * Lyy - Lxy * Lxy) * inv);
-    }
-    if (out.det_L) out.det_L[i] = Real(det);
+    store_correction_inverse(out, i, Lxx, Lxy, Lxz, Lyy, Lyz, Lzz, n_real, prm);
     out.colour[i] = Real(cs);
     // E19 surface flag.
     std::int32_t flag = cs < prm.c_surf ? 1 : 0;
@@ -128,15 +112,6 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
 // j-record (x, y, z, V⁰) (c_j, surface_j, j, 1/c_j): c_j = 1 for wall / buffer (§4), surface_j =
 // 1 for a flagged fluid particle, j as a Real (exact below 2^24 in float) for the E16 tie-break.
 RecordBuffer rec_b;
-
-/// The reference's E16 tie rule (surface_ref.cpp position_less): j before s by position; s < 0
-/// (none yet) comes last.
-inline bool position_before(const ColourGradientStage::In& in, Index j, Index s) {
-  if (s < 0) return true;
-  if (in.x[j] != in.x[s]) return in.x[j] < in.x[s];
-  if (in.y[j] != in.y[s]) return in.y[j] < in.y[s];
-  return in.z[j] < in.z[s];
-}
 
 template <KernelKind K, bool Literal>
 void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
@@ -211,7 +186,7 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
     for (int l = 0; l < W; ++l) {
       const Index j = Index(lj.v[l]);
       const double r2 = lr2.v[l];
-      if (r2 < s_r2 || (r2 == s_r2 && r2 != std::numeric_limits<double>::infinity() && position_before(in, j, s))) {
+      if (r2 < s_r2 || (r2 == s_r2 && r2 != std::numeric_limits<double>::infinity() && surface_position_before(in, j, s))) {
         s = j;
         s_r2 = r2;
       }
