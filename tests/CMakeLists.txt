@@ -16,12 +16,16 @@ foreach(label unit kernels physics regression)
   if(NOT _src)
     continue()
   endif()
-  add_executable(jetsph_tests_${label} ${_src})
-  target_link_libraries(jetsph_tests_${label} PRIVATE jetsph_core GTest::gtest GTest::gtest_main)
+  add_executable(jetsph_tests_${label} ${_src} ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
+  target_link_libraries(jetsph_tests_${label} PRIVATE jetsph_core GTest::gtest)
   target_compile_definitions(jetsph_tests_${label} PRIVATE JETSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(jetsph_tests_${label} jetsph)
+  # Only the first entry of a list-valued property survives gtest_discover_tests (CMake 3.25
+  # writes each entry as its own argument of set_tests_properties), so these tests take their
+  # environment from the ctest presets (CMakePresets.json) and run on one OpenMP thread through
+  # test_main.cpp. They read JETSPH_SOURCE_DIR (compiled in) and JETSPH_SHARED_DIR.
   gtest_discover_tests(jetsph_tests_${label}
-    PROPERTIES LABELS ${label} ENVIRONMENT "${JETSPH_TEST_ENV}"
+    PROPERTIES LABELS ${label} ENVIRONMENT "JETSPH_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared"
     DISCOVERY_TIMEOUT 60)
 endforeach()
 

@@ -17,6 +17,15 @@
 #include "neighbours/cell_grid.hpp"
 #include "neighbours/morton.hpp"
 
+// The candidate scan of the list build uses AVX-512 (F + VL) when the build targets it
+// (-march=native on an AVX-512 machine); otherwise the scalar loop, which gives the same lists.
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#define JETSPH_LIST_AVX512 1
+#include <immintrin.h>
+#else
+#define JETSPH_LIST_AVX512 0
+#endif
+
 namespace jetsph::neighbours {
 
 using particles::Field;
@@ -115,7 +124,29 @@ class StencilWalk {
         gap2 += gap * gap;
       }
       if (gap2 > cull2_) continue;
-      for (Index k = cell.begin; k < cell.end; ++k) {
+      Index k = cell.begin;
+#if JETSPH_LIST_AVX512
+      // 8 candidates per iteration: distance mask, then the hits' indices compressed into the row
+      // (register-form vpcompressd + plain store: the memory form is microcoded on Zen). count()
+      // and collect() send every candidate through the same path, so they agree on every hit;
+      // a pair within rounding of r_list lies beyond the support and adds nothing to any sum.
+      const __m512d px = _mm512_set1_pd(p[0]), py = _mm512_set1_pd(p[1]), pz = _mm512_set1_pd(p[2]),
+                    r2 = _mm512_set1_pd(r2_);
+      const __m256i self = _mm256_set1_epi32(i);
+      for (; k + 8 <= cell.end; k += 8) {
+        const __m512d dx = _mm512_sub_pd(px, _mm512_loadu_pd(x + k));
+        const __m512d dy = _mm512_sub_pd(py, _mm512_loadu_pd(y + k));
+        const __m512d dz = _mm512_sub_pd(pz, _mm512_loadu_pd(z + k));
+        const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                         _mm512_mul_pd(dz, dz));
+        const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(items + k));
+        const __mmask8 hit = _mm512_cmp_pd_mask(d2, r2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
+        if constexpr (store)
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + n), _mm256_maskz_compress_epi32(hit, j));
+        n += static_cast<Index>(__builtin_popcount(hit));
+      }
+#endif
+      for (; k < cell.end; ++k) {
         const double dx = p[0] - x[k], dy = p[1] - y[k], dz = p[2] - z[k];
         const bool hit = (dx * dx + dy * dy + dz * dz < r2_) & (items[k] != i);
         if constexpr (store) out[n] = items[k];
@@ -149,7 +180,8 @@ class StencilWalk {
               [](const auto& a, const auto& b) { return a.first < b.first; });
     stencil_.clear();
     for (const auto& [key, sc] : keyed) stencil_.push_back(sc);
-    if (found_.size() < candidates) found_.resize(candidates);
+    // + 8: the vector loop stores 8 indices at the current count, hits or not.
+    if (found_.size() < candidates + 8) found_.resize(candidates + 8);
   }
 
   const CellGrid& grid_;
