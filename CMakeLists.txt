@@ -32,14 +32,27 @@ jetsph_require(fmt libfmt-dev)
 jetsph_require(toml11 libtoml11-dev)
 jetsph_require(CLI11 libcli11-dev)
 jetsph_require(xsimd libxsimd-dev)
-# Parallel HDF5 (libhdf5-openmpi-dev). Its hdf5.h includes mpi.h, so MPI's headers are needed
-# even when the decomposition is off (deps-notes.md).
-set(HDF5_PREFER_PARALLEL ON)
-jetsph_require(MPI "libopenmpi-dev openmpi-bin" COMPONENTS C CXX)
-jetsph_require(HDF5 libhdf5-openmpi-dev COMPONENTS C)
-if(NOT HDF5_IS_PARALLEL)
-  message(FATAL_ERROR "jetsph needs the parallel (Open MPI) HDF5 build: install libhdf5-openmpi-dev "
-                      "and configure a fresh build directory (FindHDF5 caches its choice).")
+# HDF5: the serial library (libhdf5-dev) in a serial build, which then needs no MPI at all, not
+# even libmpi.so at run time; the parallel one (libhdf5-openmpi-dev) with JETSPH_ENABLE_MPI. Both
+# install side by side and FindHDF5 picks serial unless HDF5_PREFER_PARALLEL (deps-notes.md); its
+# choice is cached, so a build folder keeps the one it was configured with.
+if(JETSPH_ENABLE_MPI)
+  set(HDF5_PREFER_PARALLEL ON)
+  jetsph_require(MPI "libopenmpi-dev openmpi-bin" COMPONENTS C CXX)
+  jetsph_require(HDF5 libhdf5-openmpi-dev COMPONENTS C)
+  if(NOT HDF5_IS_PARALLEL)
+    message(FATAL_ERROR "an MPI build needs the parallel (Open MPI) HDF5: install libhdf5-openmpi-dev "
+                        "and configure a fresh build directory (FindHDF5 caches its choice).")
+  endif()
+else()
+  set(HDF5_PREFER_PARALLEL OFF)
+  jetsph_require(HDF5 libhdf5-dev COMPONENTS C)
+  if(HDF5_IS_PARALLEL)
+    # Only the parallel library is installed: its hdf5.h includes mpi.h, so MPI's headers (and
+    # libmpi at run time) come along, though jetsph makes no MPI call.
+    message(WARNING "serial build with the parallel HDF5: install libhdf5-dev for a build without MPI")
+    jetsph_require(MPI "libopenmpi-dev openmpi-bin" COMPONENTS C)
+  endif()
 endif()
 # Debian's python3 for h5py/numpy/matplotlib; the pyenv python3 on PATH lacks them (deps-notes.md).
 find_program(JETSPH_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -156,7 +169,10 @@ file(GLOB_RECURSE JETSPH_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER JETSPH_CORE_SOURCES EXCLUDE REGEX "/src/app/")
 add_library(jetsph_core STATIC ${JETSPH_CORE_SOURCES})
 target_link_libraries(jetsph_core PUBLIC jetsph_kernels jetsph_options
-                      PRIVATE toml11::toml11 HDF5::HDF5 MPI::MPI_C)
+                      PRIVATE toml11::toml11 HDF5::HDF5)
+if(HDF5_IS_PARALLEL)
+  target_link_libraries(jetsph_core PRIVATE MPI::MPI_C)  # parallel hdf5.h includes mpi.h
+endif()
 target_compile_definitions(jetsph_core PRIVATE JETSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(JETSPH_ENABLE_MPI)
   target_compile_definitions(jetsph_core PUBLIC JETSPH_WITH_MPI=1)

@@ -1,6 +1,7 @@
 # jetsph — thin wrapper over CMake presets. Quick start (Debian 12, as root):
 #   make run    install what is missing, configure, build jetsph, run the quick jet (cases/jet/quick.toml)
-#   make test   same set-up, then the whole ctest suite
+#   make test   same set-up, then the whole ctest suite; then the MPI build (release-mpi) and its
+#               mpi and physics labels (the decomposition, and the physics at one rank without mpirun)
 PRESET   ?= release
 BUILD    := build/$(PRESET)
 SCENE    ?= cases/jet/quick.toml
@@ -10,7 +11,7 @@ JOBS     ?= $(shell nproc)
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 
-.PHONY: all deps configure build run test bench bench-dambreak ceilings roofline check-scenes clean
+.PHONY: all deps configure build run test test-mpi bench bench-dambreak ceilings roofline check-scenes clean
 all: build
 
 deps:
@@ -32,6 +33,16 @@ run: configure
 
 test: build
 	ctest --preset $(PRESET) -j $(JOBS)
+	$(MAKE) --no-print-directory test-mpi
+
+# The MPI build needs only the program and the physics tests: the unit and kernel tests do not
+# depend on the build's MPI setting.
+build/release-mpi/CMakeCache.txt: | deps
+	cmake --preset release-mpi
+
+test-mpi: build/release-mpi/CMakeCache.txt
+	cmake --build --preset release-mpi -j $(JOBS) --target jetsph jetsph_tests_physics
+	ctest --preset release-mpi -j $(JOBS) -L 'mpi|physics'
 
 bench: build
 	@mkdir -p perf/results/$$(hostname)

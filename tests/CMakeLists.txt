@@ -45,6 +45,13 @@ foreach(script ${_jet})
   set_tests_properties(${_name} PROPERTIES LABELS "jet" ENVIRONMENT "${JETSPH_TEST_ENV}" TIMEOUT 900 PROCESSORS 2)
 endforeach()
 
+# A serial build needs no MPI at run time, not even libmpi.so (issue 5; serial HDF5, CMakeLists.txt).
+if(NOT JETSPH_ENABLE_MPI AND NOT HDF5_IS_PARALLEL)
+  add_test(NAME serial_build_links_no_mpi
+           COMMAND sh -c "ldd \"$1\" | grep -E 'libmpi|libopen-(rte|pal)|hdf5_openmpi' && exit 1 || exit 0" sh $<TARGET_FILE:jetsph>)
+  set_tests_properties(serial_build_links_no_mpi PROPERTIES LABELS "unit")
+endif()
+
 # MPI decomposition (label mpi): only in a build with JETSPH_ENABLE_MPI. Runs mpirun itself (up to
 # 4 ranks, --oversubscribe); root may run Open MPI only in the tests' environment (deps-notes.md).
 if(JETSPH_ENABLE_MPI)

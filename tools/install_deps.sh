@@ -6,7 +6,7 @@ PKGS=(
   build-essential cmake pkg-config
   libeigen3-dev libxsimd-dev
   libopenmpi-dev openmpi-bin
-  libhdf5-openmpi-dev hdf5-tools
+  libhdf5-dev libhdf5-openmpi-dev hdf5-tools
   libbenchmark-dev libgtest-dev libgmock-dev
   libtoml11-dev libcli11-dev libfmt-dev
   python3-numpy python3-h5py python3-matplotlib

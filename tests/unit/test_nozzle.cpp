@@ -388,7 +388,9 @@ void expect_scene_agrees_with_layout(const std::string& file, double dx, int liq
   EXPECT_NEAR(vibration->params().amplitude, amplitude, 1e-12);
   // Buffer speeds: the E31 profile, times the start-up ramp at t = 0 when the scene ramps.
   const double ramp0 = inflow->ramp(0.0);
-  if (p->at_rest) EXPECT_GT(inflow->params().ramp_time, 0.0) << "a nozzle started at rest needs the inflow ramp";
+  if (p->at_rest) {
+    EXPECT_GT(inflow->params().ramp_time, 0.0) << "a nozzle started at rest needs the inflow ramp";
+  }
   // Particles: the nozzle of the §10 15 µm row without the jet region (see the counts test).
   auto& st = sim.store();
   int fluid = 0, wall = 0, buffer = 0;
