@@ -27,6 +27,10 @@ using particles::FieldInfo;
 using particles::FieldType;
 using particles::field_table;
 
+// Fields a checkpoint holds: CKPT (the state the run goes on from) and OUT (the derived fields of
+// the last force pass that snapshots show: a restart with no step left writes them unchanged).
+constexpr unsigned kSavedFields = particles::CKPT | particles::OUT;
+
 constexpr const char* kFormat = "jetsph-checkpoint";
 constexpr std::int64_t kFormatVersion = 1;
 
@@ -223,14 +227,14 @@ fs::path CheckpointWriter::write(const integrator::Simulation& sim_const) {
     write_string_attribute(file, h5file, "git_hash", build::git_hash);
     for (const auto& [key, value] : attributes_) write_string_attribute(file, h5file, key, value);
 
-    {  // particles: CKPT fields in store order
+    {  // particles: CKPT and OUT fields in store order (kSavedFields)
       h5::Handle g = create_group(file, h5file, "particles");
       const Index n = store.n_local();
       write_scalar_attribute(file, g, "n_local", H5T_NATIVE_INT64, static_cast<std::int64_t>(n));
       for (int f = 0; f < particles::field_count; ++f) {
         const FieldInfo& fi = field_table[f];
         const Field field = static_cast<Field>(f);
-        if (!(fi.flags & particles::CKPT) || !store.has(field)) continue;
+        if (!(fi.flags & kSavedFields) || !store.has(field)) continue;
         for (int c = 0; c < particles::components(fi.type); ++c) {
           const std::string col = column_name(fi, c);
           if (fi.type == FieldType::I) write_array(file, g, col, H5T_NATIVE_INT32, store.i32(field), std::size_t(n));
@@ -336,7 +340,7 @@ void load_checkpoint(const fs::path& path, integrator::Simulation& sim) {
     for (int f = 0; f < particles::field_count; ++f) {
       const FieldInfo& fi = field_table[f];
       const Field field = static_cast<Field>(f);
-      if (!(fi.flags & particles::CKPT)) continue;
+      if (!(fi.flags & kSavedFields)) continue;
       const bool stored = H5Lexists(g, column_name(fi, 0).c_str(), H5P_DEFAULT) > 0;
       if (stored != store.has(field))
         throw std::runtime_error(fmt::format("{}: field {} is {} in the checkpoint but {} by the scene", file,

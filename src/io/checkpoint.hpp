@@ -7,7 +7,9 @@
 ///                    version, git_hash, threads, and the writer's attributes: scene_path,
 ///                    scene_text (the scene as read), scene_overrides (the --set values, one a
 ///                    line), so that `jetsph restart FILE` needs nothing else;
-///   /particles/<f>   every allocated field flagged CKPT in fields.def, in store order, one 1-D
+///   /particles/<f>   every allocated field flagged CKPT or OUT in fields.def (kSavedFields: what
+///                    the run needs to go on, and what a snapshot shows, so that a restart with
+///                    no step left writes the final snapshot of the uninterrupted run), in store order, one 1-D
 ///                    dataset per component (r_x r_y r_z, m, kind, ...), native Real / int32 /
 ///                    int64 (bit-exact); attribute n_local;
 ///   /state           the driver's state (integrator::SavedState): time, dt, dt_initial, step,

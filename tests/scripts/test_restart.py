@@ -8,7 +8,10 @@ uninterrupted one (one thread), after
 on cases/small/dam_break.toml (30 steps); and
   4. a periodic checkpoint of cases/jet/quick.toml (inflow + outlet + surface tension +
      vibration; flow rate raised so that buffer particles are promoted within the 40 steps) taken
-     at a step where inflow re-seeds are pending, restarted into another output directory.
+     at a step where inflow re-seeds are pending, restarted into another output directory;
+  5. the checkpoint of the last step (checkpoint.at_end, quick.toml as written: start at rest,
+     inflow ramp, c_s = 55 m/s): a restart with no step left writes the final snapshot of the
+     uninterrupted run, derived fields of the last force pass (a_s, v_wall, wsum, ...) included.
 Final snapshots are compared dataset by dataset, bit for bit, and must have the same step."""
 import os
 import signal
@@ -151,7 +154,18 @@ with tempfile.TemporaryDirectory() as tmp:
         run(["restart", ck, "--out", out])
         same(last_snapshot(ref), last_snapshot(out), "jet (inflow, outlet, surface tension) restart")
 
-    # 5. a restart may not change the physics.
+    # 5. checkpoint at the end, restart with nothing left to do.
+    ref = os.path.join(tmp, "jet_end")
+    run(["run", jet, "--out", ref, "--set", "run.end_time=6.0e-7", "--set", "checkpoint.at_end=true"])
+    checked += 1
+    if not checkpoints(ref):
+        fail("jet at_end: no checkpoint written at the end")
+    else:
+        out = os.path.join(tmp, "jet_end_restart")
+        run(["restart", os.path.join(ref, "checkpoints", checkpoints(ref)[-1]), "--out", out])
+        same(last_snapshot(ref), last_snapshot(out), "restart from the checkpoint of the last step")
+
+    # 6. a restart may not change the physics.
     p = run(["restart", ck, "--out", os.path.join(tmp, "bad"), "--set", "fluid.mu=2e-3"], want=2)
     checked += 1
     if "may change only" not in p.stderr:
