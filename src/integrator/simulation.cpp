@@ -141,9 +141,9 @@ Simulation::Simulation(scene::Scene& scene)
   search_ = std::make_unique<neighbours::NeighbourSearch>(
       neighbours::Params{model_.support, model_.skin,
                          model_.kernels == kernels::Backend::simd ? kernels::simd_lane : Index(1), true,
-                         decomp_params.rows_by_id || decomp::size() > 1},
+                         decomp_params.rows_by_id || decomp::size() > 1, /*no_wall_wall_pairs=*/true},
       box_);  // SIMD rows padded to whole registers of every compiled architecture; rows by id: any
-              // rank layout gives the same sums
+              // rank layout gives the same sums; no wall j in wall rows (E28–E30)
   {
     auto ctx = context();
     for (auto& e : effects_) e->initialise(ctx);

@@ -34,6 +34,8 @@ using particles::ParticleStore;
 
 namespace {
 
+constexpr auto kWall = static_cast<std::int32_t>(Kind::wall);
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -56,15 +58,18 @@ void cells_of(const CellGrid& grid, const Real* x, const Real* y, const Real* z,
 /// loop reads plain arrays (no gathers) and vectorises.
 struct CellOrderedPositions {
   std::vector<double> x, y, z;
-  void fill(const CellBuckets& b, const particles::VecPtr& r) {
+  std::vector<std::int32_t> kind;  // filled only when wall rows are filtered
+  void fill(const CellBuckets& b, const particles::VecPtr& r, const std::int32_t* kinds) {
     const Index n = static_cast<Index>(b.items.size());
     x.resize(b.items.size()), y.resize(b.items.size()), z.resize(b.items.size());
+    kind.resize(kinds ? b.items.size() : 0);
 #pragma omp parallel for schedule(static)
     for (Index k = 0; k < n; ++k) {
       const Index j = b.items[k];
       x[k] = r.x[j];
       y[k] = r.y[j];
       z[k] = r.z[j];
+      if (kinds) kind[k] = kinds[j];
     }
   }
 };
@@ -86,9 +91,10 @@ namespace {
 /// One per thread: consecutive rows usually share a cell, whose stencil is kept.
 class StencilWalk {
  public:
+  /// `kinds` (store order): rows of wall particles take no wall j; nullptr: every j.
   StencilWalk(const CellGrid& grid, const CellBuckets& buckets, const particles::VecPtr& r,
-              const CellOrderedPositions& pos, double r_list)
-      : grid_(grid), buckets_(buckets), r_(r), pos_(pos), r2_(r_list * r_list),
+              const CellOrderedPositions& pos, double r_list, const std::int32_t* kinds)
+      : grid_(grid), buckets_(buckets), r_(r), pos_(pos), kinds_(kinds), r2_(r_list * r_list),
         cull2_(r2_ * (1 + 1e-10)) {}
 
   /// Number of particles j != i with |r_i - r_j|^2 < r_list^2.
@@ -111,6 +117,8 @@ class StencilWalk {
   Index scan(Index i, std::size_t cell_i) {
     if (cell_i != cached_cell_) set_stencil(cell_i);
     const double p[3] = {r_.x[i], r_.y[i], r_.z[i]};
+    const bool no_walls = kinds_ != nullptr && kinds_[i] == kWall;
+    const std::int32_t* __restrict kind = pos_.kind.data();
     const double* __restrict x = pos_.x.data();
     const double* __restrict y = pos_.y.data();
     const double* __restrict z = pos_.z.data();
@@ -132,7 +140,7 @@ class StencilWalk {
       // a pair within rounding of r_list lies beyond the support and adds nothing to any sum.
       const __m512d px = _mm512_set1_pd(p[0]), py = _mm512_set1_pd(p[1]), pz = _mm512_set1_pd(p[2]),
                     r2 = _mm512_set1_pd(r2_);
-      const __m256i self = _mm256_set1_epi32(i);
+      const __m256i self = _mm256_set1_epi32(i), wall = _mm256_set1_epi32(kWall);
       for (; k + 8 <= cell.end; k += 8) {
         const __m512d dx = _mm512_sub_pd(px, _mm512_loadu_pd(x + k));
         const __m512d dy = _mm512_sub_pd(py, _mm512_loadu_pd(y + k));
@@ -140,7 +148,9 @@ class StencilWalk {
         const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
                                          _mm512_mul_pd(dz, dz));
         const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(items + k));
-        const __mmask8 hit = _mm512_cmp_pd_mask(d2, r2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
+        __mmask8 hit = _mm512_cmp_pd_mask(d2, r2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
+        if (no_walls)
+          hit &= _mm256_cmpneq_epi32_mask(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(kind + k)), wall);
         if constexpr (store)
           _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + n), _mm256_maskz_compress_epi32(hit, j));
         n += static_cast<Index>(__builtin_popcount(hit));
@@ -148,7 +158,7 @@ class StencilWalk {
 #endif
       for (; k < cell.end; ++k) {
         const double dx = p[0] - x[k], dy = p[1] - y[k], dz = p[2] - z[k];
-        const bool hit = (dx * dx + dy * dy + dz * dz < r2_) & (items[k] != i);
+        const bool hit = (dx * dx + dy * dy + dz * dz < r2_) & (items[k] != i) & (!no_walls || kind[k] != kWall);
         if constexpr (store) out[n] = items[k];
         n += hit;
       }
@@ -188,6 +198,7 @@ class StencilWalk {
   const CellBuckets& buckets_;
   particles::VecPtr r_;
   const CellOrderedPositions& pos_;
+  const std::int32_t* kinds_;
   double r2_;
   double cull2_;  // cells farther than this are skipped; the margin covers rounding of cell bounds
   std::size_t cached_cell_ = std::numeric_limits<std::size_t>::max();
@@ -334,7 +345,8 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   CellBuckets& buckets = scratch_->buckets;
   bucket_by_cell(cell, grid.count(), buckets);
   CellOrderedPositions& pos = scratch_->pos;
-  pos.fill(buckets, r);
+  const std::int32_t* kinds = params_.no_wall_wall_pairs ? store.kind() : nullptr;
+  pos.fill(buckets, r, kinds);
 
   // Pass 1: row lengths.
   offsets_.resize(static_cast<std::size_t>(n) + 1);
@@ -343,7 +355,7 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   count.resize(static_cast<std::size_t>(n));
 #pragma omp parallel
   {
-    StencilWalk walk(grid, buckets, r, pos, list_radius());
+    StencilWalk walk(grid, buckets, r, pos, list_radius(), kinds);
 #pragma omp for schedule(static, row_chunk)
     for (Index i = 0; i < n; ++i) count[i] = walk.count(i, cell[i]);
   }
@@ -370,7 +382,7 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   const bool by_id = params_.rows_by_id;
 #pragma omp parallel
   {
-    StencilWalk walk(grid, buckets, r, pos, list_radius());
+    StencilWalk walk(grid, buckets, r, pos, list_radius(), kinds);
     std::vector<std::pair<std::int64_t, Index>> keyed;  // (id, j): ids loaded once per entry
 #pragma omp for schedule(static, row_chunk)
     for (Index i = 0; i < n; ++i) {

@@ -6,7 +6,8 @@
 /// of a periodic face are appended as ghosts (Kind and every HALO field copied, position shifted);
 /// (3) a full CSR list is built for every local particle over locals and ghosts: each j != i with
 /// r_ij < support + skin, in ascending j (or ascending id with rows_by_id), rows padded with the
-/// dummy particle to a multiple of `lane`.
+/// dummy particle to a multiple of `lane`; with no_wall_wall_pairs, the rows of wall particles hold
+/// no wall j.
 /// needs_rebuild() is true when the largest displacement since the last build exceeds skin/2.
 /// Between rebuilds update_ghosts() moves ghosts with their sources and copies fields to them.
 #pragma once
@@ -36,6 +37,11 @@ struct Params {
   /// in an order that does not depend on the particle order, so any rank layout gives the same
   /// sums, ties (nearest surface particle) included (decomp/decomposition.hpp).
   bool rows_by_id = false;
+  /// Rows of wall particles list no wall neighbours: E28–E30 sum over fluid j and every other
+  /// pass skips wall rows. Buffer j stay, as a buffer particle may be promoted to fluid between
+  /// rebuilds (and so do buffer rows, whose particle may become fluid). Saves the wall–wall
+  /// entries, about a third of the list when walls are half the particles.
+  bool no_wall_wall_pairs = false;
 };
 
 struct Timings {             // wall-clock seconds of the parts of the last rebuild()

@@ -334,6 +334,48 @@ TEST(NeighbourSearch, UnsortedKeepsOrderAndFindsTheSameNeighbours) {
              periodic_box(1, {true, true, true}));
 }
 
+// no_wall_wall_pairs: a wall row is the full row without its wall j (periodic images included);
+// fluid and buffer rows are the full rows. Kinds by id, so both stores sort alike.
+TEST(NeighbourSearch, WallRowsWithoutWallNeighbours) {
+  const auto points = uniform(2500, {0, 0, 0}, {1, 1, 1}, 12);
+  const Box box = periodic_box(1, {true, false, true});
+  auto build = [&](ParticleStore& st, NeighbourSearch& ns) {
+    fill(st, points);
+    for (Index i = 0; i < st.n_local(); ++i) st.kind()[i] = static_cast<std::int32_t>(st.id()[i] % 3);
+    ns.rebuild(st);
+  };
+  Params full = params_for(0.13, 0.017, 8), cut = full;
+  cut.no_wall_wall_pairs = true;
+  ParticleStore st_full = all_fields_store(), st_cut = all_fields_store();
+  NeighbourSearch ns_full(full, box), ns_cut(cut, box);
+  build(st_full, ns_full);
+  build(st_cut, ns_cut);
+  ASSERT_EQ(st_full.n_local(), st_cut.n_local());
+  ASSERT_EQ(st_full.n_ghost(), st_cut.n_ghost());
+  const PairListView a = ns_full.list(), b = ns_cut.list();
+  const auto wall = static_cast<std::int32_t>(Kind::wall);
+  long long dropped = 0;
+  for (Index i = 0; i < a.n_rows; ++i) {
+    ASSERT_EQ(st_full.id()[i], st_cut.id()[i]);
+    std::vector<Index> want, got;
+    for (Index k = a.offsets[i]; k < a.offsets[i + 1]; ++k) {
+      const Index j = a.neighbours[k];
+      if (j == st_full.dummy()) continue;
+      if (st_full.kind()[i] == wall && st_full.kind()[j] == wall) {
+        ++dropped;
+        continue;
+      }
+      want.push_back(j);
+    }
+    for (Index k = b.offsets[i]; k < b.offsets[i + 1]; ++k)
+      if (b.neighbours[k] != st_cut.dummy()) got.push_back(b.neighbours[k]);
+    ASSERT_EQ(got, want) << "row " << i << " kind " << st_full.kind()[i];
+    ASSERT_EQ((b.offsets[i + 1] - b.offsets[i]) % b.lane, 0);
+  }
+  EXPECT_GT(dropped, 0);
+  EXPECT_EQ(ns_cut.stats().pairs, ns_full.stats().pairs - dropped);
+}
+
 TEST(NeighbourSearch, EmptyStoreAndSingleParticle) {
   for (const Box& box : {open_box(), periodic_box(1, {true, true, true})}) {
     check_case({}, params_for(0.1, 0.01, 8), box);
