@@ -51,7 +51,7 @@ def check(ok, what):
 
 
 with tempfile.TemporaryDirectory() as out:
-    cmd = [binary, "run", scene, "--out", out, "--quiet"]
+    cmd = [binary, "run", scene, "--out", out, "--quiet", "--threads", "2"]  # ctest reserves 2 processors (PROCESSORS 2)
     for o in overrides:
         cmd += ["--set", o]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=850)
