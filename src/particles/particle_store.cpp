@@ -57,14 +57,21 @@ void ParticleStore::resize_all(Index n_total) {
   // One extra slot for the dummy, rounded up to whole cache lines of Real.
   constexpr std::size_t lane = simd_alignment / sizeof(Real);
   const std::size_t n = (static_cast<std::size_t>(n_total) + 1 + lane - 1) / lane * lane;
+  // Growth with 1/8 slack: a growing jet appends a few particles at a time, and std::vector's
+  // resize would double every array of the store at the first growth past its capacity
+  // (measured on the quick jet at 38k particles: 672 B/particle of fields, 400 B in use).
+  auto grow = [n](auto& v, auto zero) {
+    if (n > v.capacity()) v.reserve(n + n / 8);
+    v.resize(n, zero);
+  };
   for (int f = 0; f < field_count; ++f) {
     Column& c = cols_[f];
     if (!c.allocated) continue;
     switch (field_table[f].type) {
-      case FieldType::I: c.i32.resize(n, 0); break;
-      case FieldType::L: c.i64.resize(n, 0); break;
+      case FieldType::I: grow(c.i32, std::int32_t(0)); break;
+      case FieldType::L: grow(c.i64, std::int64_t(0)); break;
       default:
-        for (int k = 0; k < components(field_table[f].type); ++k) c.real[k].resize(n, Real(0));
+        for (int k = 0; k < components(field_table[f].type); ++k) grow(c.real[k], Real(0));
     }
   }
   write_dummy();
