@@ -67,20 +67,15 @@ if(JETSPH_BUILD_BENCH)
   jetsph_require(benchmark libbenchmark-dev)
 endif()
 
+# The commit goes into generated/jetsph/git_hash.hpp at every build (cmake/git_hash.cmake), the
+# rest of the build facts at configure time.
 find_package(Git QUIET)
-set(JETSPH_GIT_HASH "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                  OUTPUT_VARIABLE JETSPH_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  execute_process(COMMAND ${GIT_EXECUTABLE} status --porcelain --untracked-files=no WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                  OUTPUT_VARIABLE _dirty OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  if(_dirty)
-    string(APPEND JETSPH_GIT_HASH "-dirty")
-  endif()
-  if(NOT JETSPH_GIT_HASH)
-    set(JETSPH_GIT_HASH "unknown")
-  endif()
-endif()
+set(JETSPH_GIT_HASH_HEADER ${PROJECT_BINARY_DIR}/generated/jetsph/git_hash.hpp)
+add_custom_target(jetsph_git_hash
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${JETSPH_GIT_HASH_HEADER}
+          -DGIT=${GIT_EXECUTABLE} -P ${PROJECT_SOURCE_DIR}/cmake/git_hash.cmake
+  BYPRODUCTS ${JETSPH_GIT_HASH_HEADER}
+  COMMENT "git hash" VERBATIM)
 configure_file(src/core/build_info.hpp.in ${PROJECT_BINARY_DIR}/generated/jetsph/build_info.hpp @ONLY)
 
 # ---- common flags ---------------------------------------------------------------------------------
@@ -168,6 +163,7 @@ message(STATUS "jetsph SIMD architectures: scalar ${JETSPH_SIMD_BUILT} (JETSPH_S
 file(GLOB_RECURSE JETSPH_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER JETSPH_CORE_SOURCES EXCLUDE REGEX "/src/app/")
 add_library(jetsph_core STATIC ${JETSPH_CORE_SOURCES})
+add_dependencies(jetsph_core jetsph_git_hash)
 target_link_libraries(jetsph_core PUBLIC jetsph_kernels jetsph_options
                       PRIVATE toml11::toml11 HDF5::HDF5)
 if(HDF5_IS_PARALLEL)
