@@ -186,8 +186,8 @@ Simulation::DtBounds Simulation::dt_bounds() const {
   // E33 with v_m = max(v_ref, max |v|) and b_max = Σ effects' body accelerations (D22).
   constexpr double inf = std::numeric_limits<double>::infinity();
   double vmax2 = 0;
-  const auto v = const_cast<particles::ParticleStore&>(store_).v();
-  const std::int32_t* kind = const_cast<particles::ParticleStore&>(store_).kind();
+  const auto v = store_.v();
+  const std::int32_t* kind = store_.kind();
   const Index n = store_.n_local();
 #pragma omp parallel for reduction(max : vmax2) schedule(static)
   for (Index i = 0; i < n; ++i)
@@ -310,7 +310,7 @@ void Simulation::compute_forces() {
 
 void Simulation::check_state(const char* stage) const {
   // Blow-up diagnosis: a NaN/inf or a fluid density out of bounds stops the run with the culprit.
-  auto& s = const_cast<particles::ParticleStore&>(store_);
+  const auto& s = store_;
   const Index n = s.n_local();
   const Real* rho = s.rho();
   const Real* p = s.p();
@@ -348,7 +348,7 @@ void Simulation::check_state(const char* stage) const {
 }
 
 void Simulation::blow_up(Index i, const std::string& check, const char* stage) const {
-  auto& s = const_cast<particles::ParticleStore&>(store_);
+  const auto& s = store_;
   const auto r = s.r(), v = s.v(), a = s.a();
   static constexpr const char* kinds[] = {"fluid", "wall", "buffer"};
   const int k = s.kind()[i];
@@ -593,7 +593,7 @@ Diagnostics Simulation::diagnostics() {
 std::string Simulation::describe() const {
   std::string names;
   for (const auto& e : effects_) names += (names.empty() ? "" : ", ") + std::string(e->name());
-  auto& s = const_cast<particles::ParticleStore&>(store_);
+  const auto& s = store_;
   long long nf = 0, nw = 0, nb = 0;
   for (Index i = 0; i < s.n_local(); ++i) {
     const auto k = static_cast<Kind>(s.kind()[i]);

@@ -109,6 +109,7 @@ class Simulation {
   const std::vector<io::Checkpointable*>& checkpointables() const { return checkpointables_; }
 
   particles::ParticleStore& store() { return store_; }
+  const particles::ParticleStore& store() const { return store_; }
   neighbours::NeighbourSearch& search() { return *search_; }
   const physics::Model& model() const { return model_; }
   const RunParams& run_params() const { return run_; }

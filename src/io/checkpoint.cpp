@@ -206,9 +206,8 @@ CheckpointWriter::CheckpointWriter(fs::path dir, int keep, std::map<std::string,
   }
 }
 
-fs::path CheckpointWriter::write(const integrator::Simulation& sim_const) {
-  auto& sim = const_cast<integrator::Simulation&>(sim_const);  // the store's accessors are non-const
-  auto& store = sim.store();
+fs::path CheckpointWriter::write(const integrator::Simulation& sim) {
+  const auto& store = sim.store();
   const integrator::SavedState st = sim.saved_state();
   const std::string name = fmt::format("ckpt_{:09d}.h5", st.step);
   const fs::path path = dir_ / name, tmp = dir_ / (name + ".tmp");

@@ -53,6 +53,13 @@ std::int64_t* ParticleStore::i64(Field f) {
   return col.i64.data();
 }
 
+const std::int32_t* ParticleStore::i32(Field f) const {
+  return const_cast<ParticleStore*>(this)->i32(f);
+}
+const std::int64_t* ParticleStore::i64(Field f) const {
+  return const_cast<ParticleStore*>(this)->i64(f);
+}
+
 void ParticleStore::resize_all(Index n_total) {
   // One extra slot for the dummy, rounded up to whole cache lines of Real.
   constexpr std::size_t lane = simd_alignment / sizeof(Real);

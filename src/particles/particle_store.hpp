@@ -28,6 +28,19 @@ template <> struct PtrOf<FieldType::V> { using type = VecPtr; };
 template <> struct PtrOf<FieldType::S> { using type = SymPtr; };
 template <> struct PtrOf<FieldType::I> { using type = std::int32_t*; };
 template <> struct PtrOf<FieldType::L> { using type = std::int64_t*; };
+// Read-only views, for const access (diagnostics, checks).
+struct VecCPtr {
+  const Real *x, *y, *z;
+};
+struct SymCPtr {
+  const Real *xx, *xy, *xz, *yy, *yz, *zz;
+};
+template <FieldType T> struct CPtrOf;
+template <> struct CPtrOf<FieldType::R> { using type = const Real*; };
+template <> struct CPtrOf<FieldType::V> { using type = VecCPtr; };
+template <> struct CPtrOf<FieldType::S> { using type = SymCPtr; };
+template <> struct CPtrOf<FieldType::I> { using type = const std::int32_t*; };
+template <> struct CPtrOf<FieldType::L> { using type = const std::int64_t*; };
 
 /// Coordinate of the padding dummy: far from every real particle, finite in float.
 inline constexpr Real dummy_coordinate = Real(1e10);
@@ -57,8 +70,18 @@ class ParticleStore {
     else if constexpr (T == FieldType::I) return i32(f);
     else return i64(f);
   }
-#define FIELD(name, ty, owner, flags, unit, doc) \
-  PtrOf<FieldType::ty>::type name() { return ptr<FieldType::ty>(Field::name); }
+  template <FieldType T>
+  typename CPtrOf<T>::type ptr(Field f) const {
+    if constexpr (T == FieldType::R) return real(f);
+    else if constexpr (T == FieldType::V) return VecCPtr{real(f, 0), real(f, 1), real(f, 2)};
+    else if constexpr (T == FieldType::S)
+      return SymCPtr{real(f, 0), real(f, 1), real(f, 2), real(f, 3), real(f, 4), real(f, 5)};
+    else if constexpr (T == FieldType::I) return i32(f);
+    else return i64(f);
+  }
+#define FIELD(name, ty, owner, flags, unit, doc)                                   \
+  PtrOf<FieldType::ty>::type name() { return ptr<FieldType::ty>(Field::name); }   \
+  CPtrOf<FieldType::ty>::type name() const { return ptr<FieldType::ty>(Field::name); }
 #include "particles/fields.def"
 #undef FIELD
   /// Component c of a Real-valued field (R, V or S).
@@ -66,6 +89,8 @@ class ParticleStore {
   const Real* real(Field f, int c = 0) const;
   std::int32_t* i32(Field f);
   std::int64_t* i64(Field f);
+  const std::int32_t* i32(Field f) const;
+  const std::int64_t* i64(Field f) const;
 
   // ---- size changes ------------------------------------------------------------------------------
   /// Appends `count` local particles with zeroed fields, fresh ids and kind fluid; drops ghosts.
