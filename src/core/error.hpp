@@ -29,6 +29,20 @@ class InputError : public std::runtime_error {
   std::string key_;
 };
 
+/// Scene values that are valid one by one but do not fit the geometry, found only once the
+/// particles exist (an effect's initialise). Names the table and key; Simulation's constructor
+/// turns it into an InputError at that key's file and line.
+class SceneMismatch : public std::runtime_error {
+ public:
+  SceneMismatch(std::string table, std::string key, const std::string& message)
+      : std::runtime_error(message), table_(std::move(table)), key_(std::move(key)) {}
+  const std::string& table() const { return table_; }
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string table_, key_;
+};
+
 /// A run that went bad (NaN, density out of bounds, dt collapse): exit code 3.
 class RunError : public std::runtime_error {
  public:

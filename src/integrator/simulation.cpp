@@ -146,7 +146,11 @@ Simulation::Simulation(scene::Scene& scene)
               // rank layout gives the same sums; no wall j in wall rows (E28–E30)
   {
     auto ctx = context();
-    for (auto& e : effects_) e->initialise(ctx);
+    try {
+      for (auto& e : effects_) e->initialise(ctx);
+    } catch (const SceneMismatch& m) {
+      scene.table(m.table()).fail(m.key(), m.what());  // InputError at the key's file and line
+    }
   }
   // Every rank has built the whole geometry (and the effects initialised it: inflow streamlines
   // see every buffer particle); each keeps its slab. The budget is per rank from here on.

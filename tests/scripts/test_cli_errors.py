@@ -91,6 +91,14 @@ with tempfile.TemporaryDirectory() as tmp:
     if p.returncode != 2 or "key 'geometry.max_particles'" not in p.stderr or "lattice sites" not in p.stderr:
         failures.append(f"huge geometry: exit {p.returncode}, want 2 naming geometry.max_particles: {p.stderr}")
 
+    # A value that fits its range but not the geometry, found once the particles exist (the inflow
+    # axis off the nozzle: no buffer particle within the inflow radius): the error names the
+    # scene file and the line of inflow.radius.
+    jet = os.path.join(source, "cases", "jet", "quick.toml")
+    radius_line = next(k + 1 for k, text in enumerate(open(jet)) if text.startswith("radius") and "R_res" in text)
+    expect_error("inflow off the nozzle", ["check", jet, "--set", "inflow.axis=[1.0,1.0,0.0]"], jet, radius_line,
+                 "inflow.radius", None)
+
     checked += 1
     p = run(["check", good, "--set", "fluid.mu=2.0e-3"])
     if p.returncode != 0 or "ok" not in p.stdout:

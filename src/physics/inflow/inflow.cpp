@@ -70,7 +70,7 @@ void Inflow::initialise(StepContext& ctx) {
   }
   n_streamlines_ = columns.size();
   if (n_streamlines_ == 0 || weight <= 0)
-    throw InputError("[inflow]", 0, "inflow", "the geometry has no buffer particle inside the inflow radius");
+    throw SceneMismatch("inflow", "radius", "the geometry has no buffer particle inside the inflow radius");
   v_b_ = p_.flow_rate / (dx * dx * weight);  // dx² Σ_s |v_s| = Q
   for (Index i = 0; i < n; ++i) {
     if (kind[i] != kBuffer) continue;
