@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "decomp/comm.hpp"
 #include "geometry/nozzle.hpp"
 #include "integrator/simulation.hpp"
 #include "particles/particle_store.hpp"
@@ -173,15 +175,77 @@ void JetMonitor::write_rows(std::size_t k) {
 // ---- observer ------------------------------------------------------------------------------------
 
 void JetMonitor::on_start(integrator::Simulation& sim) {
-  if (samples_ == 0 || sim.time() >= next_sample_) sample(sim.time(), sim.store(), sim.mass_budget());
+  if (samples_ == 0 || sim.time() >= next_sample_) sample_all(sim);
 }
 
 void JetMonitor::on_step(integrator::Simulation& sim) {
-  if (sim.time() >= next_sample_) sample(sim.time(), sim.store(), sim.mass_budget());
+  if (sim.time() >= next_sample_) sample_all(sim);
 }
 
 void JetMonitor::on_end(integrator::Simulation& sim) {
-  if (history_.empty() || sim.time() > history_.back().t) sample(sim.time(), sim.store(), sim.mass_budget());
+  if (!last_t_ || sim.time() > *last_t_) sample_all(sim);
+}
+
+void JetMonitor::sample_all(integrator::Simulation& sim) {
+  // Record of one fluid particle: id, then x y z vx vy vz m, then kind (bytes per sample: see
+  // the file comment).
+  constexpr std::size_t rec = sizeof(std::int64_t) + 7 * sizeof(Real) + sizeof(std::int32_t);
+  auto& s = sim.store();
+  const Index n = s.n_local();
+  const auto r = s.r(), v = s.v();
+  const std::int32_t* kind = s.kind();
+  const std::int64_t* id = s.id();
+  const Real* m = s.m();
+  std::vector<std::byte> mine;
+  mine.reserve(std::size_t(n) * rec);
+  for (Index i = 0; i < n; ++i) {
+    if (kind[i] != kFluid) continue;
+    const Real x[7] = {r.x[i], r.y[i], r.z[i], v.x[i], v.y[i], v.z[i], m[i]};
+    const std::size_t at = mine.size();
+    mine.resize(at + rec);
+    std::byte* out = mine.data() + at;
+    std::memcpy(out, &id[i], 8);
+    std::memcpy(out + 8, x, sizeof x);
+    std::memcpy(out + 8 + sizeof x, &kind[i], 4);
+  }
+  const physics::MassBudget budget = sim.global_mass_budget();  // collective
+  std::vector<long long> counts;
+  const std::vector<std::byte> all = decomp::gatherv(mine, counts);  // collective: rank 0 gets all
+  const double t = sim.time();
+  if (decomp::rank() != 0) {
+    advance(t);
+    return;
+  }
+  const std::size_t total = all.size() / rec;
+  std::vector<std::pair<std::int64_t, std::size_t>> order(total);
+  for (std::size_t k = 0; k < total; ++k) {
+    std::int64_t i;
+    std::memcpy(&i, all.data() + k * rec, 8);
+    order[k] = {i, k};
+  }
+  std::sort(order.begin(), order.end());  // ids are unique: a layout-independent order
+  particles::ParticleStore gathered;       // core fields only: r, v, m, id, kind
+  gathered.append_local(static_cast<Index>(total));
+  const auto gr = gathered.r(), gv = gathered.v();
+  for (std::size_t k = 0; k < total; ++k) {
+    const std::byte* in = all.data() + order[k].second * rec;
+    Real x[7];
+    std::memcpy(x, in + 8, sizeof x);
+    gathered.id()[k] = order[k].first;
+    gr.x[k] = x[0], gr.y[k] = x[1], gr.z[k] = x[2];
+    gv.x[k] = x[3], gv.y[k] = x[4], gv.z[k] = x[5];
+    gathered.m()[k] = x[6];
+    std::memcpy(&gathered.kind()[k], in + 8 + sizeof x, 4);
+  }
+  sample(t, gathered, budget);
+}
+
+void JetMonitor::advance(double t) {
+  ++samples_;
+  last_t_ = t;
+  // Next census one interval after this one (a step overshoots it by < Δt; the spacing stays
+  // within Δt of the interval, and dominant_period uses the mean spacing).
+  next_sample_ = std::max(next_sample_ + p_.sample_interval, t + 0.5 * p_.sample_interval);
 }
 
 const std::vector<DropletTracker::Measurement>& JetMonitor::measurements() const {
@@ -277,10 +341,7 @@ void JetMonitor::sample(double t, particles::ParticleStore& store, const physics
   } else {
     written_ = measurements().size();
   }
-  ++samples_;
-  // Next census one interval after this one (a step overshoots it by < Δt; the spacing stays
-  // within Δt of the interval, and dominant_period uses the mean spacing).
-  next_sample_ = std::max(next_sample_ + p_.sample_interval, t + 0.5 * p_.sample_interval);
+  advance(t);
 }
 
 JetMonitor::State JetMonitor::state() const {
@@ -306,6 +367,7 @@ void JetMonitor::restore(State s) {
   if (s.tracker && !s.station_z) throw std::invalid_argument("JetMonitor::restore: a tracker without a station");
   samples_ = s.samples;
   next_sample_ = s.next_sample;
+  last_t_ = s.history.empty() ? std::nullopt : std::optional<double>(s.history.back().t);
   history_ = std::move(s.history);
   budgets_ = std::move(s.budgets);
   t_b_ = s.t_b;

@@ -35,6 +35,20 @@
 /// files of a restarted run equal those of an uninterrupted one byte for byte
 /// (tests/scripts/test_restart_analysis.py). A run extended past its end (checkpoint.at_end, then
 /// restart --set run.end_time=...) keeps the census its first segment took at its end time.
+///
+/// MPI ranks (any layout; issue 5: a droplet that spans ranks is one droplet): at each sample the
+/// observer hooks gather the fluid particles of every rank to rank 0 (decomp::gatherv, collective),
+/// sorted by id, and rank 0 runs the census, the tracker, the exit flux and the budget row on that
+/// whole set, with the mass budget summed over ranks; only rank 0's monitor has an output
+/// directory (main) and holds the analysis. The other ranks follow the sample schedule only
+/// (samples, next_sample, last sample time), so that they join every gather; their history stays
+/// empty (restored from a checkpoint: the checkpoint's, unused). The checkpoint writes rank 0's
+/// state (io/checkpoint.cpp broadcasts it). The set is sorted by id on one rank too: the census
+/// sees the same input order on every layout, so 1 and N ranks write the same CSV rows.
+/// Cost per sample: 68 bytes per fluid particle in double (r, v: 6 × 8, m 8, id 8, kind 4;
+/// 44 in float) sent to rank 0, e.g. 6.8 MB for 10⁵ fluid particles, and rank 0 holds them all
+/// (memory of one copy of the fluid's 9 fields); with the default 5 µs sample interval that is
+/// one gather per ≈ 20–50 steps.
 #pragma once
 #include <cstdio>
 #include <filesystem>
@@ -144,7 +158,8 @@ class JetMonitor final : public integrator::Observer, public io::Checkpointable 
   void on_step(integrator::Simulation& sim) override;
   void on_end(integrator::Simulation& sim) override;
 
-  /// One census at time t (strictly increasing) of the store's local particles.
+  /// One census at time t (strictly increasing) of the store's local particles (all of them: the
+  /// caller gathers with several ranks).
   void sample(double t, particles::ParticleStore& store, const physics::MassBudget& budget);
 
   State state() const;
@@ -180,6 +195,11 @@ class JetMonitor final : public integrator::Observer, public io::Checkpointable 
   /// droplets.csv rows of the measurements not yet written.
   void write_rows(std::size_t k);
   void fix_station(double t);
+  /// The observer hooks' census: every rank's fluid particles gathered to rank 0 in id order,
+  /// the global budget; rank 0 samples, the others only advance the schedule (collective).
+  void sample_all(integrator::Simulation& sim);
+  /// The schedule after a sample at t (every rank).
+  void advance(double t);
 
   JetAnalysisParams p_;
   JetSetup setup_;
@@ -196,6 +216,7 @@ class JetMonitor final : public integrator::Observer, public io::Checkpointable 
   std::optional<DropletTracker> tracker_;
   ExitFlux flux_;
   std::size_t written_ = 0;
+  std::optional<double> last_t_;  // time of the last sample (every rank)
   physics::MassBudget budget_;  // at the last sample
   double fluid_mass_ = 0;       // [kg] at the last sample
 };

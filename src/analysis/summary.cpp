@@ -2,6 +2,7 @@
 /// summary.json / summary.md of a run (summary.hpp; physics.md §9.1, §9.2 E35/E37, §9.3 E38, §11).
 #include "analysis/summary.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -17,6 +18,7 @@
 #include "analysis/jet_monitor.hpp"
 #include "analysis/statistics.hpp"
 #include "core/error.hpp"
+#include "decomp/comm.hpp"
 #include "integrator/simulation.hpp"
 
 namespace jetsph::analysis {
@@ -57,16 +59,18 @@ void RunStats::on_start(integrator::Simulation& sim) {
 
 void RunStats::on_step(integrator::Simulation& sim) { info_.particle_steps += double(sim.store().n_local()); }
 
+// With several ranks info_.particle_steps is this rank's part until on_end sums it; a checkpoint
+// holds the sum (save_state is collective), and a restore gives it to rank 0.
 void RunStats::save_state(io::StateWriter& out) const {
   // Called between steps of the current segment (after its on_start): its loop time so far.
   out.write_double("wall_s", wall_before_ + (wall_clock() - t0_));
-  out.write_double("particle_steps", info_.particle_steps);
+  out.write_double("particle_steps", decomp::sum(info_.particle_steps));
   out.write_int64("first_step", steps0_);
 }
 
 void RunStats::load_state(const io::StateReader& in) {
   wall_before_ = in.read_double("wall_s");
-  info_.particle_steps = in.read_double("particle_steps");
+  info_.particle_steps = decomp::rank() == 0 ? in.read_double("particle_steps") : 0.0;
   steps0_ = in.read_int64("first_step");
   restored_ = true;
 }
@@ -76,8 +80,8 @@ void RunStats::on_end(integrator::Simulation& sim) {
   info_.steps = sim.steps() - steps0_;
   info_.t_final = sim.time();
   auto& s = sim.store();
-  info_.particles = s.n_local();
-  info_.budget = sim.mass_budget();
+  info_.budget = sim.global_mass_budget();  // the diagnostics below are over all ranks (collective)
+  info_.particle_steps = decomp::sum(info_.particle_steps);
   const std::int32_t* kind = s.kind();
   const Real *m = s.m(), *rho = s.rho();
   const double rho0 = sim.model().eos.rho0;
@@ -91,6 +95,10 @@ void RunStats::on_end(integrator::Simulation& sim) {
     hi = std::max(hi, double(rho[i]));
     if (std::abs(rho[i] / rho0 - 1) <= 0.05) ++ok;
   }
+  std::array<long long, 3> counts{static_cast<long long>(s.n_local()), nf, ok};
+  decomp::sum(std::span<long long>(counts));
+  info_.particles = counts[0], nf = counts[1], ok = counts[2];
+  mass = decomp::sum(mass), lo = decomp::min(lo), hi = decomp::max(hi);
   info_.n_fluid = nf;
   info_.fluid_mass = mass;
   info_.rho_min = nf ? lo : nan;

@@ -29,7 +29,7 @@ struct RunInfo {
   double end_time = 0;        // requested [s]
   double t_final = 0;         // reached [s]
   long long steps = 0;
-  long long particles = 0;    // local particles at the end
+  long long particles = 0;    // particles at the end (all ranks)
   long long n_fluid = 0;      // fluid particles at the end
   double wall_s = 0;          // wall time of the stepping loop [s] (a restarted run: Σ over its segments)
   double particle_steps = 0;  // Σ over steps of the particle count [-] (a restarted run: since t = 0)

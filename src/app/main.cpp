@@ -5,6 +5,7 @@
 /// directory, SIGTERM, SIGINT) after writing a checkpoint: continue with `jetsph restart`.
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -167,11 +168,11 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   sim.add_observer(&stats);
   sim.add_checkpointable(&stats);
   std::unique_ptr<analysis::JetMonitor> monitor;
-  if (p.analysis && decomp::parallel()) {
-    // The jet monitor (droplets across slabs) is not distributed yet: runs with several ranks skip it.
-    fmt::print("analysis     off: [analysis] is not available with {} MPI ranks yet\n", decomp::size());
-  } else if (p.analysis) {
-    monitor = std::make_unique<analysis::JetMonitor>(*p.analysis, p.jet, fs::path(out_dir));
+  if (p.analysis) {
+    // Every rank takes part in the monitor's gathers; rank 0 analyses and writes the CSV files
+    // (jet_monitor.hpp "MPI ranks").
+    monitor = std::make_unique<analysis::JetMonitor>(*p.analysis, p.jet,
+                                                     decomp::rank() == 0 ? fs::path(out_dir) : fs::path());
     sim.add_observer(monitor.get());
     sim.add_checkpointable(monitor.get());
   }
@@ -202,10 +203,9 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   const fs::path ckpt_dir = fs::path(out_dir) / p.checkpoint.dir;
   io::CheckpointWriter checkpoints(ckpt_dir, p.checkpoint.keep, ckpt_attributes);
   fs::path last_checkpoint;
-  if (decomp::parallel() && (p.checkpoint.every_steps > 0 || p.checkpoint.every_wall_s > 0 || p.checkpoint.at_end))
-    throw InputError(scene_path, 0, "checkpoint", "checkpoints are not available with several MPI ranks yet");
+  // With several ranks a checkpoint is written collectively (rows in id order, io/checkpoint.cpp)
+  // and restarts on any rank count; every rank decides to write or stop at the same step.
   auto write_checkpoint = [&](const char* why) {
-    if (decomp::parallel()) throw RunError("checkpoints are not available with several MPI ranks yet");
     ScopedTimer t(sim.timers(), sim.timers().id("checkpoint"));
     last_checkpoint = checkpoints.write(sim);
     if (!quiet || std::string_view(why) != "periodic")
@@ -221,9 +221,14 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   auto after_step = [&](integrator::Simulation& s) {
     std::error_code ec;
     stop_by_file = fs::exists(stop_file, ec);
-    const bool stop = decomp::any(stop_by_file || g_stop_signal.load(std::memory_order_relaxed) != 0);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_wall).count();
-    const bool due = (cs.every_steps > 0 && s.steps() % cs.every_steps == 0) || (cs.every_wall_s > 0 && wall >= cs.every_wall_s);
+    // One collective decision per step: stop if any rank saw the stop file or a signal, write a
+    // periodic checkpoint if any rank's wall clock says so (the step count is the same on all).
+    std::array<long long, 2> votes{stop_by_file || g_stop_signal.load(std::memory_order_relaxed) != 0,
+                                   cs.every_wall_s > 0 && wall >= cs.every_wall_s};
+    decomp::sum(std::span<long long>(votes));
+    const bool stop = votes[0] > 0;
+    const bool due = (cs.every_steps > 0 && s.steps() % cs.every_steps == 0) || votes[1] > 0;
     if (stop || due) {
       write_checkpoint(stop ? "stop requested" : "periodic");
       last_wall = std::chrono::steady_clock::now();
@@ -275,8 +280,8 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   fmt::print("mass budget  initial {:.6e} kg, added {:.3e}, removed {:.3e}, now {:.6e} (closure {:.2e})\n",
              mb.initial, mb.added, mb.removed, d.mass_fluid,
              mb.initial > 0 ? (mb.initial + mb.added - mb.removed - d.mass_fluid) / mb.initial : 0.0);
-  const auto summary = analysis::make_summary(stats.info(), monitor.get(), analysis::shared_dir());
-  if (decomp::rank() == 0) analysis::write_summary(fs::path(out_dir), summary);
+  if (decomp::rank() == 0)  // rank 0 holds the jet analysis; the run statistics are global
+    analysis::write_summary(fs::path(out_dir), analysis::make_summary(stats.info(), monitor.get(), analysis::shared_dir()));
   fmt::print("summary      {}\n", (fs::absolute(out_dir) / "summary.md").string());
   return 0;
 }

@@ -112,6 +112,35 @@ std::vector<std::byte> alltoallv(std::span<const std::byte> send, std::span<cons
                 MPI_COMM_WORLD);
   return recv;
 }
+std::vector<std::byte> gatherv(std::span<const std::byte> x, std::vector<long long>& counts) {
+  if (!active()) {
+    counts.assign(1, static_cast<long long>(x.size()));
+    return {x.begin(), x.end()};
+  }
+  const long long mine = static_cast<long long>(x.size());
+  const int p = size(), me = rank();
+  counts.assign(static_cast<std::size_t>(p), 0);
+  MPI_Gather(&mine, 1, MPI_LONG_LONG, counts.data(), 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+  std::vector<int> rc(me == 0 ? p : 0), rd(me == 0 ? p : 0);
+  long long total = 0;
+  if (me == 0)
+    for (int q = 0; q < p; ++q) rc[q] = to_int(counts[q]), rd[q] = to_int(total), total += counts[q];
+  std::vector<std::byte> all(static_cast<std::size_t>(total));
+  MPI_Gatherv(x.data(), to_int(mine), MPI_BYTE, all.data(), rc.data(), rd.data(), MPI_BYTE, 0, MPI_COMM_WORLD);
+  if (me != 0) counts.clear();
+  return all;
+}
+void broadcast(std::vector<std::byte>& x) {
+  if (!active()) return;
+  long long n = static_cast<long long>(x.size());
+  MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+  x.resize(static_cast<std::size_t>(n));
+  if (n > 0) MPI_Bcast(x.data(), to_int(n), MPI_BYTE, 0, MPI_COMM_WORLD);
+}
+void max(std::span<long long> x) {
+  if (active() && !x.empty())
+    MPI_Allreduce(MPI_IN_PLACE, x.data(), static_cast<int>(x.size()), MPI_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+}
 void barrier() {
   if (active()) MPI_Barrier(MPI_COMM_WORLD);
 }
@@ -138,6 +167,12 @@ std::vector<std::byte> alltoallv(std::span<const std::byte> send, std::span<cons
   recv_counts.assign(1, send_counts[0]);
   return {send.begin(), send.end()};
 }
+std::vector<std::byte> gatherv(std::span<const std::byte> x, std::vector<long long>& counts) {
+  counts.assign(1, static_cast<long long>(x.size()));
+  return {x.begin(), x.end()};
+}
+void broadcast(std::vector<std::byte>&) {}
+void max(std::span<long long>) {}
 void barrier() {}
 #endif
 

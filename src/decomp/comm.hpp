@@ -46,6 +46,13 @@ std::vector<double> allgatherv(std::span<const double> x);
 /// sent here, concatenated in rank order, with the per-rank byte counts in recv_counts.
 std::vector<std::byte> alltoallv(std::span<const std::byte> send, std::span<const long long> send_counts,
                                  std::vector<long long>& recv_counts);
+/// Concatenation of every rank's bytes, in rank order, on rank 0 (empty elsewhere); per-rank byte
+/// counts in `counts` on rank 0.
+std::vector<std::byte> gatherv(std::span<const std::byte> x, std::vector<long long>& counts);
+/// Rank 0's bytes on every rank (x is resized to rank 0's length).
+void broadcast(std::vector<std::byte>& x);
+/// Element-wise maximum over ranks, in place.
+void max(std::span<long long> x);
 void barrier();
 
 }  // namespace jetsph::decomp

@@ -177,13 +177,13 @@ void Decomposition::partition_replicated(ParticleStore& store) {
   balance_.ghosts = allgather(0LL);
 }
 
-void Decomposition::migrate(ParticleStore& store) {
+void Decomposition::send_to_owners(ParticleStore& store, bool recut_always) {
   if (ranks_ == 1) {
     measure(store);
     return;
   }
   measure(store);
-  if (balance_.imbalance > params_.imbalance) recut(store, false);
+  if (recut_always || balance_.imbalance > params_.imbalance) recut(store, false);
   const Index n = store.n_local();
   const Real* z = store.real(Field::r, params_.axis);
   std::vector<int> dest(static_cast<std::size_t>(n));

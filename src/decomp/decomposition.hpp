@@ -62,7 +62,10 @@ class Decomposition final : public neighbours::Halo {
   void partition_replicated(particles::ParticleStore& store);
   /// Each rank holds its own particles (after a drift): re-cut if the imbalance exceeds the
   /// threshold, then send every particle to the owner of its slab. Ghosts are dropped.
-  void migrate(particles::ParticleStore& store);
+  void migrate(particles::ParticleStore& store) { send_to_owners(store, false); }
+  /// Each rank holds any part of the particles (a checkpoint read in slabs of rows): cut afresh
+  /// from the particles' cost and send every particle to the owner of its slab (collective).
+  void repartition(particles::ParticleStore& store) { send_to_owners(store, true); }
   /// Gathers the per-rank counts and cost (collective).
   const Balance& balance() const { return balance_; }
 
@@ -78,6 +81,7 @@ class Decomposition final : public neighbours::Halo {
   /// Weighted quantile cuts of the particles' z; `replicated`: every rank has all particles.
   void recut(particles::ParticleStore& store, bool replicated);
   void measure(particles::ParticleStore& store);
+  void send_to_owners(particles::ParticleStore& store, bool recut_always);
   void exchange(particles::ParticleStore& store, const std::vector<particles::Field>& fields, bool positions,
                 bool building);
 

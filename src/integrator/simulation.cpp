@@ -3,11 +3,13 @@
 #include "integrator/simulation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <omp.h>
 #include <span>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -510,7 +512,7 @@ SavedState Simulation::saved_state() const {
   st.time = time_, st.dt = dt_, st.dt_initial = dt_initial_, st.step = step_;
   st.forces_ready = forces_ready_;
   st.lists_built = search_->stats().builds > 0;
-  st.budget = budget_;
+  st.budget = decomp::parallel() ? global_mass_budget() : budget_;  // global (collective with several ranks)
   st.next_id = store_.next_id();
   st.next_output = next_out_;
   st.snapshots = snapshots_;
@@ -520,28 +522,52 @@ SavedState Simulation::saved_state() const {
 void Simulation::restore(const SavedState& st) {
   time_ = st.time, dt_ = st.dt, dt_initial_ = st.dt_initial, step_ = st.step;
   forces_ready_ = st.forces_ready;
-  budget_ = st.budget;
+  // The budget is per rank from the construction on: the global one of the checkpoint goes to
+  // rank 0, the other ranks start from zero (the sums over ranks are those of the checkpoint).
+  budget_ = decomp::rank() == 0 ? st.budget : physics::MassBudget{};
   store_.set_next_id(st.next_id);
   next_out_ = st.next_output;
   snapshots_ = st.snapshots;
   resumed_ = true;
-  if (!st.lists_built) return;  // compute_forces builds the first lists
-  // The lists were built at r_build, in the store's order (the Morton sort of those positions,
-  // stable within a cell). Rebuilding at r_build finds the same grid, the identity order, the same
-  // ghosts and the same rows; then the current positions go back and the ghosts follow them.
-  const Index n = store_.n_local();
-  const auto r = store_.r(), rb = store_.r_build();
-  std::vector<std::int64_t> ids(store_.id(), store_.id() + n);
-  std::vector<Real> now(3 * std::size_t(n));
-  for (Index i = 0; i < n; ++i) {
-    now[3 * i] = r.x[i], now[3 * i + 1] = r.y[i], now[3 * i + 2] = r.z[i];
-    r.x[i] = rb.x[i], r.y[i] = rb.y[i], r.z[i] = rb.z[i];
+  if (!st.lists_built) {
+    // compute_forces builds the first lists; with several ranks each holds a slab of the file's
+    // rows: cut and send every particle to its owner first.
+    if (decomp::parallel()) decomp_->repartition(store_);
+    return;
   }
-  search_->rebuild(store_);  // also sets r_build = r, i.e. leaves it unchanged
-  if (!std::equal(ids.begin(), ids.end(), store_.id()))
-    throw std::runtime_error("checkpoint: the particle order is not that of the last neighbour-list build");
+  // The lists were built at r_build. Rebuilding at r_build finds the same pairs (and, with one
+  // rank and a checkpoint in store order, the same grid, the identity order, the same ghosts and
+  // rows); then the current positions go back, matched by id, and the ghosts follow them. With
+  // several ranks the particles are first cut into slabs by their r_build (where the run that
+  // wrote the checkpoint migrated them): r and r_build swap places, the decomposition re-cuts and
+  // migrates (r_build travels with every field), and the current positions come back by id after
+  // the rebuild. Neighbour rows in id order (decomposition.rows_by_id, always on with several
+  // ranks) make any rank layout and any row order of the file continue bitwise identically.
+  auto swap_positions = [&] {
+    const auto r = store_.r(), rb = store_.r_build();
+    for (Index i = 0; i < store_.n_local(); ++i) {
+      std::swap(r.x[i], rb.x[i]);
+      std::swap(r.y[i], rb.y[i]);
+      std::swap(r.z[i], rb.z[i]);
+    }
+  };
+  swap_positions();  // r = r_build, r_build = the current positions
+  if (decomp::parallel()) decomp_->repartition(store_);
+  const Index n = store_.n_local();
+  std::vector<std::pair<std::int64_t, std::array<Real, 3>>> now(static_cast<std::size_t>(n));
+  {
+    const auto rb = store_.r_build();
+    for (Index i = 0; i < n; ++i) now[i] = {store_.id()[i], {rb.x[i], rb.y[i], rb.z[i]}};
+  }
+  std::sort(now.begin(), now.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  search_->rebuild(store_);  // also sets r_build = r, i.e. the checkpoint's r_build
   const auto r1 = store_.r();  // the rebuild resized the arrays (ghosts): fresh pointers
-  for (Index i = 0; i < n; ++i) r1.x[i] = now[3 * i], r1.y[i] = now[3 * i + 1], r1.z[i] = now[3 * i + 2];
+  for (Index i = 0; i < n; ++i) {
+    const std::int64_t id = store_.id()[i];
+    const auto it = std::lower_bound(now.begin(), now.end(), id, [](const auto& e, std::int64_t v) { return e.first < v; });
+    if (it == now.end() || it->first != id) throw std::runtime_error("checkpoint: a particle id vanished in the rebuild");
+    r1.x[i] = it->second[0], r1.y[i] = it->second[1], r1.z[i] = it->second[2];
+  }
   search_->update_ghosts(store_, particles::HALO);
 }
 

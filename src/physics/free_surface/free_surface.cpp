@@ -2,6 +2,8 @@
 /// Passes A–C and step 6 of physics.md §8 (§3.3 E16, §4 E17–E24) and the optional E19 hysteresis.
 #include "physics/free_surface/free_surface.hpp"
 
+#include "decomp/comm.hpp"
+
 #include <algorithm>
 
 #include "io/state_io.hpp"
@@ -137,8 +139,11 @@ void FreeSurface::apply_flag_hysteresis(StepContext& ctx) {
   for (Index i = 0; i < nl; ++i) max_id = std::max<std::int64_t>(max_id, id[i]);
   if (static_cast<std::int64_t>(flag_prev_.size()) <= max_id) flag_prev_.resize(std::size_t(max_id) + 1, -1);
   const double on = p_.colour.c_surf - p_.flag_hysteresis, off = p_.colour.c_surf + p_.flag_hysteresis;
+  const bool parallel = decomp::parallel();
+  owned_.clear();
   for (Index i = 0; i < nl; ++i) {
     if (kind[i] != static_cast<std::int32_t>(Kind::fluid)) continue;
+    if (parallel) owned_.push_back(id[i]);
     signed char& prev = flag_prev_[std::size_t(id[i])];
     if (prev == 1) surf[i] = c[i] < off;
     else if (prev == 0) surf[i] = c[i] < on;
@@ -147,7 +152,16 @@ void FreeSurface::apply_flag_hysteresis(StepContext& ctx) {
 }
 
 void FreeSurface::save_state(io::StateWriter& out) const {
-  out.write_int64s("flag_prev", std::vector<std::int64_t>(flag_prev_.begin(), flag_prev_.end()));
+  std::vector<std::int64_t> prev(flag_prev_.begin(), flag_prev_.end());
+  if (decomp::parallel()) {
+    // The owner's entry of every fluid particle (collective): each rank gives those of the
+    // particles it flagged last, -1 elsewhere, and the maximum over ranks picks the owner's.
+    std::vector<long long> all(static_cast<std::size_t>(decomp::max(static_cast<long long>(flag_prev_.size()))), -1);
+    for (const std::int64_t id : owned_) all[std::size_t(id)] = flag_prev_[std::size_t(id)];
+    decomp::max(std::span<long long>(all));
+    prev.assign(all.begin(), all.end());
+  }
+  out.write_int64s("flag_prev", prev);
 }
 
 void FreeSurface::load_state(const io::StateReader& in) {

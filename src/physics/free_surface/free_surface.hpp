@@ -46,6 +46,7 @@ class FreeSurface final : public Effect {
   void apply_flag_hysteresis(StepContext& ctx);
   Params p_;
   std::vector<signed char> flag_prev_;  // flag_hysteresis: last flag by particle id (-1 unknown)
+  std::vector<std::int64_t> owned_;     // several ranks: ids of the fluid particles flagged last (this rank's)
 };
 
 }  // namespace jetsph::physics

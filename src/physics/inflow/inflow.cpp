@@ -147,7 +147,17 @@ void Inflow::save_state(io::StateWriter& out) const {
   std::vector<double> seeds;
   seeds.reserve(5 * pending_.size());
   for (const Seed& sd : pending_) seeds.insert(seeds.end(), {sd.x, sd.y, sd.z, sd.vz, sd.t});
-  out.write_doubles("pending_seeds", seeds);  // rows x y z vz t
+  if (decomp::parallel()) {
+    // Every rank's seeds (collective), rows sorted: the same file on any rank layout. Their ids
+    // come from that sorted order anyway (insert_particles).
+    const std::vector<double> all = decomp::allgatherv(seeds);
+    std::vector<std::array<double, 5>> rows(all.size() / 5);
+    for (std::size_t k = 0; k < rows.size(); ++k) std::copy_n(all.begin() + 5 * k, 5, rows[k].begin());
+    std::sort(rows.begin(), rows.end());
+    seeds.clear();
+    for (const auto& row : rows) seeds.insert(seeds.end(), row.begin(), row.end());
+  }
+  out.write_doubles("pending_seeds", seeds);  // rows x y z vz t (all ranks')
 }
 
 void Inflow::load_state(const io::StateReader& in) {
@@ -156,6 +166,9 @@ void Inflow::load_state(const io::StateReader& in) {
   const std::vector<double> seeds = in.read_doubles("pending_seeds");
   if (seeds.size() % 5 != 0) throw std::runtime_error("checkpoint: inflow pending_seeds is not a list of rows of 5");
   pending_.clear();
+  // With several ranks rank 0 takes every seed: insert_particles gives them the same ids on any
+  // rank, and the migration after it sends each new particle to its slab.
+  if (decomp::rank() != 0) return;
   for (std::size_t k = 0; k < seeds.size(); k += 5)
     pending_.push_back({seeds[k], seeds[k + 1], seeds[k + 2], seeds[k + 3], seeds[k + 4]});
 }
