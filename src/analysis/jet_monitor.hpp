@@ -45,10 +45,11 @@
 /// empty (restored from a checkpoint: the checkpoint's, unused). The checkpoint writes rank 0's
 /// state (io/checkpoint.cpp broadcasts it). The set is sorted by id on one rank too: the census
 /// sees the same input order on every layout, so 1 and N ranks write the same CSV rows.
-/// Cost per sample: 68 bytes per fluid particle in double (r, v: 6 × 8, m 8, id 8, kind 4;
-/// 44 in float) sent to rank 0, e.g. 6.8 MB for 10⁵ fluid particles, and rank 0 holds them all
-/// (memory of one copy of the fluid's 9 fields); with the default 5 µs sample interval that is
-/// one gather per ≈ 20–50 steps.
+/// Cost per sample: 68 bytes per fluid particle in double (id 8, r and v 6 × 8, m 8, kind 4; 40 in
+/// float) sent to rank 0 in one MPI_Gatherv, e.g. 6.8 MB for 10⁵ fluid particles, plus a sort by
+/// id and the census on rank 0 alone (it holds one copy of those fields of the whole fluid); one
+/// sample per sample_interval of physical time (default ≤ 5 µs). MPI counts are int: the gather
+/// refuses (std::overflow_error) counts or offsets past 2³¹ bytes, ≈ 3·10⁷ fluid particles.
 #pragma once
 #include <cstdio>
 #include <filesystem>
