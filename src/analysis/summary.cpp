@@ -50,27 +50,27 @@ void RunStats::on_start(integrator::Simulation& sim) {
   t0_ = wall_clock();
   if (!restored_) {  // a restored one goes on from the checkpointed totals
     steps0_ = sim.steps();
-    info_.particle_steps = 0;
+    local_particle_steps_ = 0;
     wall_before_ = 0;
   }
   info_.end_time = sim.run_params().end_time;
   info_.rho0 = sim.model().eos.rho0;
 }
 
-void RunStats::on_step(integrator::Simulation& sim) { info_.particle_steps += double(sim.store().n_local()); }
+void RunStats::on_step(integrator::Simulation& sim) { local_particle_steps_ += double(sim.store().n_local()); }
 
-// With several ranks info_.particle_steps is this rank's part until on_end sums it; a checkpoint
-// holds the sum (save_state is collective), and a restore gives it to rank 0.
+// With several ranks each counts its own particles; on_end sums them, a checkpoint holds the sum
+// (save_state is collective), and a restore gives it to rank 0.
 void RunStats::save_state(io::StateWriter& out) const {
   // Called between steps of the current segment (after its on_start): its loop time so far.
   out.write_double("wall_s", wall_before_ + (wall_clock() - t0_));
-  out.write_double("particle_steps", decomp::sum(info_.particle_steps));
+  out.write_double("particle_steps", decomp::sum(local_particle_steps_));
   out.write_int64("first_step", steps0_);
 }
 
 void RunStats::load_state(const io::StateReader& in) {
   wall_before_ = in.read_double("wall_s");
-  info_.particle_steps = decomp::rank() == 0 ? in.read_double("particle_steps") : 0.0;
+  local_particle_steps_ = decomp::rank() == 0 ? in.read_double("particle_steps") : 0.0;
   steps0_ = in.read_int64("first_step");
   restored_ = true;
 }
@@ -81,7 +81,7 @@ void RunStats::on_end(integrator::Simulation& sim) {
   info_.t_final = sim.time();
   auto& s = sim.store();
   info_.budget = sim.global_mass_budget();  // the diagnostics below are over all ranks (collective)
-  info_.particle_steps = decomp::sum(info_.particle_steps);
+  info_.particle_steps = decomp::sum(local_particle_steps_);
   const std::int32_t* kind = s.kind();
   const Real *m = s.m(), *rho = s.rho();
   const double rho0 = sim.model().eos.rho0;

@@ -67,6 +67,7 @@ class RunStats final : public integrator::Observer, public io::Checkpointable {
   double t0_ = 0;         // steady-clock seconds at on_start
   double wall_before_ = 0;  // stepping-loop wall time of the segments before this one [s]
   long long steps0_ = 0;  // step count at the start of the first segment
+  double local_particle_steps_ = 0;  // this rank's Σ particle counts (summed over ranks at on_end)
   bool restored_ = false;
 };
 

@@ -14,7 +14,9 @@ its own drop, so that ≈ 10⁴ drops cross slab cuts and the station; and once 
 1.5 dx, where the whole jet, cut into 3 slabs, must stay one component):
 - 1 and 3 ranks write the same breakup.csv, droplets.csv and exit_flux.csv (byte for byte), the
   same mass_budget.csv (counts exact, masses within 1e-12: the budget is a sum over ranks) and the
-  same summary.json droplet and jet numbers;
+  same summary.json (every analysis section; of "run" the global counts steps, particle_steps,
+  particles, n_fluid and t_final);
+- the at_end checkpoint of 2 ranks holds the global particle-step count of the summary;
 - the checkpoint of step 21 written by 2 ranks (collectively, rows in id order) holds the same
   datasets as the one written by 3 ranks (budget sums within 1e-12, wall time excepted) and, after
   sorting by id, as the 1-rank one;
@@ -147,7 +149,8 @@ with tempfile.TemporaryDirectory() as tmp:
 # ---- jet analysis and checkpoints with several ranks -------------------------------------------------
 JET = "cases/jet/quick.toml"
 JET_SET = ["run.end_time=1.2e-6", "inflow.flow_rate=5e-7", "inflow.ramp_time=0.0", "fluid.sound_speed=110.0",
-           'geometry.nozzle.start="flowing"', "checkpoint.every_steps=21", "checkpoint.keep=1",
+           'geometry.nozzle.start="flowing"', "checkpoint.every_steps=21", "checkpoint.keep=2",
+           "checkpoint.at_end=true",
            "analysis.sample_interval=1e-7", "analysis.t_exclude=2e-7", 'analysis.station="fixed"',
            "analysis.station_z=1.55e-4", "analysis.z_exit=1.7e-4"]
 DROPS = ["analysis.link_factor=0.9", "analysis.n_min=1"]  # every fluid particle its own drop
@@ -180,11 +183,15 @@ def compare_analysis(tag, ref, out):
             break
     sa = json.load(open(os.path.join(ref, "summary.json")))
     sb = json.load(open(os.path.join(out, "summary.json")))
-    for section in ("droplets", "jet"):
-        if section in sa and sa[section] != sb.get(section):
-            diff = {k: (sb.get(section, {}).get(k), v) for k, v in sa[section].items()
-                    if sb.get(section, {}).get(k) != v}
-            failures.append(f"{tag}: summary.json {section} differs: {diff}")
+    # Every analysis section exactly; of "run" the global counts (wall times and round-off sums not).
+    for section in sa:
+        if section == "schema":
+            continue
+        keys = ("steps", "particle_steps", "particles", "n_fluid", "t_final") if section == "run" else sa[section]
+        diff = {k: (sb.get(section, {}).get(k), sa[section].get(k)) for k in keys
+                if sb.get(section, {}).get(k) != sa[section].get(k)}
+        if diff:
+            failures.append(f"{tag}: summary.json {section} differs (got, want): {diff}")
     return sa
 
 
@@ -242,6 +249,12 @@ with tempfile.TemporaryDirectory() as tmp:
             failures.append("the 2-rank checkpoint's rows are not in ascending id")
         if int(f.attrs["ranks"]) != 2:
             failures.append("the 2-rank checkpoint does not say ranks = 2")
+    end = os.path.join(d[2], "checkpoints", sorted(os.listdir(os.path.join(d[2], "checkpoints")))[-1])
+    with h5py.File(end, "r") as f:  # written after the summary's sums: still the global count
+        got = float(f["components/run_stats/particle_steps"][0])
+        if got != summary["run"]["particle_steps"] or end.endswith(CKPT):
+            failures.append(f"at_end checkpoint {os.path.basename(end)} of 2 ranks: particle_steps {got}, "
+                            f"1 rank's summary {summary['run']['particle_steps']}")
     compare_checkpoints("checkpoint 3 ranks vs 2", ck[2], ck[3])
     compare_checkpoints("checkpoint 1 rank vs 2 (sorted by id)", ck[2], ck[1])
     for n in (1, 3):
