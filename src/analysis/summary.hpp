@@ -29,7 +29,7 @@ struct RunInfo {
   double end_time = 0;        // requested [s]
   double t_final = 0;         // reached [s]
   long long steps = 0;
-  long long particles = 0;    // local particles at the end
+  long long particles = 0;    // particles at the end (all ranks)
   long long n_fluid = 0;      // fluid particles at the end
   double wall_s = 0;          // wall time of the stepping loop [s] (a restarted run: Σ over its segments)
   double particle_steps = 0;  // Σ over steps of the particle count [-] (a restarted run: since t = 0)
@@ -67,6 +67,7 @@ class RunStats final : public integrator::Observer, public io::Checkpointable {
   double t0_ = 0;         // steady-clock seconds at on_start
   double wall_before_ = 0;  // stepping-loop wall time of the segments before this one [s]
   long long steps0_ = 0;  // step count at the start of the first segment
+  double local_particle_steps_ = 0;  // this rank's Σ particle counts (summed over ranks at on_end)
   bool restored_ = false;
 };
 
