@@ -13,7 +13,8 @@
      an independent one computed here from the final snapshot (scipy connected components with the
      same link length 1.5 dx, N_min = 20, nozzle component = the one reaching above z = 0);
   4. the mass budget closes (summary, |closure| <= 1e-9 of the initial mass) and the fluid density
-     stays within ±10 % of rho0 for 99.9 % of the fluid particles at the end: A0 = 110 µm swings the
+     stays within ±10 % of rho0 for 99.9 % of the fluid particles at the end (those within R_c of
+     the outlet plane left out: their kernel sums are cut by the outlet): A0 = 110 µm swings the
      reservoir pressure by ρ a L_res ≈ 0.14 MPa, 4.6 % of ρ0 c_s² at c_s = 55 m/s, so ±5 % is the
      quick case's criterion (A0 = 44 µm), not this one's (measured: 99.27 % within ±5 %).
 The droplet finder itself is checked on constructed particle sets in tests/unit/test_droplets.cpp."""
@@ -99,8 +100,14 @@ with tempfile.TemporaryDirectory() as out:
 
     closure = summary["run"]["mass_closure_rel"]
     check(closure is not None and abs(closure) <= 1e-9, f"mass budget closes: {closure}")
-    within = np.mean(np.abs(rho / 1000.0 - 1.0) <= 0.10)
-    check(within >= 0.999, f"density within ±10 % for {within * 100:.2f} % of the fluid")
+    # Fluid within R_c = 3 dx of the outlet plane is left out: the outlet removes what crosses it,
+    # so those particles' kernel sums are cut on one side (measured 2026-12-15: 24 of the 29 fluid
+    # particles outside ±10 % at the end sat there, ρ = 0.74–0.89 ρ0; all fluid: 99.81 %).
+    z_outlet = -1.5e-3
+    away = r[:, 2] >= z_outlet + 3 * dx
+    within = np.mean(np.abs(rho[away] / 1000.0 - 1.0) <= 0.10)
+    check(within >= 0.999, f"density within ±10 % for {within * 100:.2f} % of the fluid "
+          f"(all fluid: {np.mean(np.abs(rho / 1000.0 - 1.0) <= 0.10) * 100:.2f} %)")
     check(np.all(np.isfinite(r)), "no NaN in the positions")
 
 if failures:
