@@ -20,6 +20,7 @@
 #include "core/error.hpp"
 #include "decomp/comm.hpp"
 #include "integrator/simulation.hpp"
+#include "physics/outlet/outlet.hpp"
 
 namespace jetsph::analysis {
 
@@ -83,27 +84,38 @@ void RunStats::on_end(integrator::Simulation& sim) {
   info_.budget = sim.global_mass_budget();  // the diagnostics below are over all ranks (collective)
   info_.particle_steps = decomp::sum(local_particle_steps_);
   const std::int32_t* kind = s.kind();
-  const Real *m = s.m(), *rho = s.rho();
+  const Real *m = s.m(), *rho = s.rho(), *z = s.r().z;
   const double rho0 = sim.model().eos.rho0;
+  // The density criterion leaves out the fluid within R_c above the outlet plane: the outlet
+  // removes what crosses it, so those kernel sums are cut on one side (quick jet at 0.7 ms: 99.84 %
+  // of all fluid within ±5 %, 99.99 % away from the outlet).
+  double z_cut = -std::numeric_limits<double>::infinity();
+  for (const auto& e : sim.effects())
+    if (e->name() == "outlet")
+      z_cut = static_cast<const physics::Outlet*>(e.get())->params().z_min + sim.model().support;
   double mass = 0, lo = 1e300, hi = -1e300;
-  long long nf = 0, ok = 0;
+  long long nf = 0, ok = 0, n_away = 0, ok_away = 0;
   for (Index i = 0; i < s.n_local(); ++i) {
     if (kind[i] != kFluid) continue;
     ++nf;
     mass += m[i];
     lo = std::min(lo, double(rho[i]));
     hi = std::max(hi, double(rho[i]));
-    if (std::abs(rho[i] / rho0 - 1) <= 0.05) ++ok;
+    const bool within = std::abs(rho[i] / rho0 - 1) <= 0.05, away = z[i] >= z_cut;
+    ok += within;
+    n_away += away;
+    ok_away += within && away;
   }
-  std::array<long long, 3> counts{static_cast<long long>(s.n_local()), nf, ok};
+  std::array<long long, 5> counts{static_cast<long long>(s.n_local()), nf, ok, n_away, ok_away};
   decomp::sum(std::span<long long>(counts));
-  info_.particles = counts[0], nf = counts[1], ok = counts[2];
+  info_.particles = counts[0], nf = counts[1], ok = counts[2], n_away = counts[3], ok_away = counts[4];
   mass = decomp::sum(mass), lo = decomp::min(lo), hi = decomp::max(hi);
   info_.n_fluid = nf;
   info_.fluid_mass = mass;
   info_.rho_min = nf ? lo : nan;
   info_.rho_max = nf ? hi : nan;
-  info_.density_within_5pct = nf ? double(ok) / double(nf) : nan;
+  info_.density_within_5pct = n_away ? double(ok_away) / double(n_away) : nan;
+  info_.density_within_5pct_all = nf ? double(ok) / double(nf) : nan;
 }
 
 // ---- reference data ------------------------------------------------------------------------------
@@ -348,7 +360,8 @@ std::string to_json(const Summary& s) {
                   {"mass_closure_rel", jnum(r.mass_closure())},
                   {"rho_min", jnum(r.rho_min)},
                   {"rho_max", jnum(r.rho_max)},
-                  {"density_within_5pct", jnum(r.density_within_5pct)}}});
+                  {"density_within_5pct", jnum(r.density_within_5pct)},
+                  {"density_within_5pct_all", jnum(r.density_within_5pct_all)}}});
   if (s.jet) {
     out.push_back({"jet",
                    {{"D_m", jnum(s.D)},
@@ -466,10 +479,11 @@ std::string to_markdown(const Summary& s) {
       "| wall time, particle-steps/s | {} s, {} |\n"
       "| threads, precision, git | {}, {}, {} |\n"
       "| mass closure (initial + added − removed − final)/initial | {} |\n"
-      "| ρ range, fraction within ±5 % of ρ0 | [{}, {}] kg/m³, {} |\n",
+      "| ρ range, fraction within ±5 % of ρ0 (away from the outlet; all fluid) | [{}, {}] kg/m³, {} ({}) |\n",
       md(r.t_final, "{:.6g}"), md(r.end_time, "{:.6g}"), r.steps, r.particles, r.n_fluid, md(r.wall_s, "{:.2f}"),
       md(r.particle_steps_per_s(), "{:.3g}"), r.threads, r.precision, r.git_hash, md(r.mass_closure(), "{:.2e}"),
-      md(r.rho_min, "{:.6g}"), md(r.rho_max, "{:.6g}"), md(r.density_within_5pct, "{:.5f}"));
+      md(r.rho_min, "{:.6g}"), md(r.rho_max, "{:.6g}"), md(r.density_within_5pct, "{:.5f}"),
+      md(r.density_within_5pct_all, "{:.5f}"));
   return o;
 }
 

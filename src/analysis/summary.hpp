@@ -36,7 +36,8 @@ struct RunInfo {
   physics::MassBudget budget;
   double fluid_mass = 0;      // at the end [kg]
   double rho0 = 0, rho_min = 0, rho_max = 0;  // [kg m^-3]
-  double density_within_5pct = 0;  // fraction of fluid particles with |ρ/ρ0 − 1| ≤ 5 % at the end
+  double density_within_5pct = 0;      // fraction of fluid with |ρ/ρ0 − 1| ≤ 5 % at the end, away from the outlet (z ≥ z_outlet + R_c)
+  double density_within_5pct_all = 0;  // the same over all fluid
   double particle_steps_per_s() const { return wall_s > 0 ? particle_steps / wall_s : 0.0; }
   double mass_closure() const;  // (initial + added − removed − final) / initial
 };
