@@ -5,6 +5,7 @@
 #include "physics/gravity/gravity.hpp"
 #include "physics/inflow/inflow.hpp"
 #include "physics/outlet/outlet.hpp"
+#include "physics/shifting/shifting.hpp"
 #include "physics/surface_tension/surface_tension.hpp"
 #include "physics/vibration/vibration.hpp"
 #include "physics/walls/walls.hpp"

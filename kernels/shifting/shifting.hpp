@@ -1,0 +1,69 @@
+/// @file shifting.hpp
+/// Particle shifting (not part of physics.md: an optional regularisation, src/physics/shifting).
+/// The δ+-SPH shifting of Sun, Colagrossi, Marrone, Antuono & Zhang, "The δplus-SPH model: simple
+/// procedures for a further improvement of the SPH scheme", CMAME 315 (2017) 25–49, eq. (12)–(14):
+///
+///   δr_i = −C · CFL · Ma · (2h_S)² · Σ_j [1 + R (W_ij / W(Δx))^n] ∇_i W_ij V_j ,
+///
+/// with CFL = c_s Δt / h_S and Ma = U / c_s, so that CFL · Ma · (2h_S)² = 4 h_S U Δt. h_S is the
+/// paper's smoothing length, whose Wendland kernel has support 2 h_S: we take 2 h_S = R_c = 3h
+/// (§2), i.e. δr_i = Δt · u_i with the shifting velocity
+///
+///   u_i = −C · 2 R_c · U · S_i ,   S_i = Σ_j [1 + R (W_ij / W(dx))^n] ∇_i W_ij V_j⁰ ,
+///
+/// V_j⁰ = m_j / ρ0 (the lattice volume of the colour, E17; every neighbour kind: walls and buffer
+/// push the fluid away as a full neighbourhood would). The R-term is a short-range repulsion
+/// (W_ij/W(dx) > 1 only for r_ij < dx): it separates close pairs, the tensile-instability clumps.
+/// Free surface (Sun 2017 §3.2): S_i of a surface particle is dominated by the missing half of
+/// its support and would push it outwards, so for particles at or near the surface (E19 flag, or
+/// colour c_i < c_band) only the tangential part is kept, u ← (I − n̂ n̂) u, with the outward
+/// normal n̂ of E22 (of the particle itself, else of its nearest surface particle, E16); a
+/// near-surface particle without a normal is not shifted. Without free-surface fields (no
+/// [free_surface]) every fluid particle gets the full shift. Non-fluid rows get u = 0.
+/// Positions only: masses are untouched and the density is a kernel sum (E10), so no field needs
+/// the Taylor correction of a shift.
+#pragma once
+#include <cstdint>
+#include <string_view>
+
+#include "core/pair_list.hpp"
+#include "core/real.hpp"
+#include "kernels/common/smoothing_kernel.hpp"
+
+namespace jetsph::kernels {
+
+struct ShiftingStage {
+  static constexpr std::string_view name = "shifting";
+  // per listed pair: 3 sub, r² (5), compare, sqrt, W and W' (~10), ratio^n (4), 3 fma
+  static constexpr double flops_per_pair = 30;
+  static constexpr double bytes_per_pair = 4 * sizeof(Real) + sizeof(Index);  // x, y, z, m of j + index
+  struct Params {
+    KernelKind kernel = KernelKind::cubic_spike;
+    double h = 0;       // smoothing length [m]
+    double dx = 0;      // particle spacing: W(dx) of the R-term [m]
+    double rho0 = 0;    // reference density of V_j⁰ = m_j/ρ0 [kg m^-3] (Model::geometric_rho0)
+    double R = 0.2;     // anti-clumping weight (Sun 2017: 0.2) [-]
+    int n = 4;          // anti-clumping exponent (Sun 2017: 4) [-]
+    double prefactor = 0;  // C · 2 R_c · U [m² s^-1]: u_i = −prefactor (projected) S_i
+    double c_band = 0.97;  // colour below which a particle is near the surface (projected) [-]
+  };
+  struct In {
+    const Real *x, *y, *z, *m;
+    const std::int32_t* kind;
+    // Free-surface geometry (pass A–B of §8); all null: no free surface, full shift everywhere.
+    const Real* colour = nullptr;       // E17
+    const std::int32_t* surf = nullptr;  // E19
+    const Real *n_hat_x = nullptr, *n_hat_y = nullptr, *n_hat_z = nullptr;  // E22
+    const Index* nearest = nullptr;     // E16: nearest surface particle, -1 if none
+  };
+  struct Out {
+    Real *ux, *uy, *uz;  // shifting velocity u_i [m s^-1]
+  };
+  static constexpr double tol = 1e-12;
+};
+
+/// Scalar double-precision reference (the only version; rows are independent).
+void shifting_velocity_ref(const ShiftingStage::In& in, const ShiftingStage::Out& out,
+                           const PairListView& list, const ShiftingStage::Params& p);
+
+}  // namespace jetsph::kernels

@@ -1,0 +1,77 @@
+/// @file shifting.cpp
+/// Particle shifting (δ+-SPH, Sun et al. 2017; kernels/shifting/shifting.hpp). Not in physics.md.
+#include "physics/shifting/shifting.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "physics/effect.hpp"
+#include "scene/scene.hpp"
+
+namespace jetsph::physics {
+
+using scene::Range;
+
+std::unique_ptr<Effect> Shifting::from_scene(scene::Scene& scene, const Model& model) {
+  auto t = scene.table("shifting",
+                       "particle shifting (δ+-SPH of Sun et al. 2017; not in physics.md, kernels/shifting)");
+  if (!t.present() && !scene.documenting()) return nullptr;
+  Params p;
+  auto& s = p.stage;
+  s.kernel = model.kernel, s.h = model.h, s.dx = model.dx, s.rho0 = model.geometric_rho0();
+  p.coefficient = t.get_real("coefficient", p.coefficient, "-", Range::non_negative(),
+                             "C of δr = −C CFL Ma (2h)² Σ [1 + R (W/W(dx))^n] ∇W V (Sun 2017 eq. 12)");
+  s.R = t.get_real("R", s.R, "-", Range::closed(0.0, 10.0), "anti-clumping weight R (Sun 2017: 0.2)");
+  s.n = int(t.get_int("exponent", s.n, Range::closed(0.0, 16.0), "anti-clumping exponent n (Sun 2017: 4)"));
+  p.velocity = t.get_real("velocity", model.v_ref, "m s^-1", Range::positive(),
+                          "velocity scale U of Ma = U/c_s (default: fluid.v_ref)");
+  p.max_shift = t.get_real("max_shift", p.max_shift, "dx", Range::open_closed(0.0, 1.0),
+                           "bound on the shift |δr| of one step");
+  s.c_band = t.get_real("c_band", s.c_band, "-", Range::closed(0.0, 2.0),
+                        "colour below which a particle is near the surface: tangential shift only");
+  p.surface = t.get_bool("free_surface", true,
+                         "tangential shift at the free surface (E19 flag or colour < c_band; needs [free_surface])");
+  if (!t.present()) return nullptr;
+  if (p.surface && !effect_enabled(scene, "free_surface"))
+    t.fail("free_surface", "the free-surface projection needs a [free_surface] or [surface_tension] table");
+  // u_i = −C 2 R_c U S_i: CFL Ma (2h_S)² = 4 h_S U Δt with 2 h_S = R_c (kernels/shifting).
+  s.prefactor = p.coefficient * 2 * kernels::support_in_h * model.h * p.velocity;
+  return std::make_unique<Shifting>(p);
+}
+
+void Shifting::before_density(StepContext& ctx) {
+  ScopedTimer t(ctx.timers, ctx.timers.id(kernels::ShiftingStage::name));
+  auto& s = ctx.store;
+  const auto r = s.r();
+  const auto u = s.u_shift();
+  kernels::ShiftingStage::In in{r.x, r.y, r.z, s.m(), s.kind()};
+  if (p_.surface) {
+    const auto n = s.n_hat();
+    in.colour = s.colour(), in.surf = s.surf();
+    in.n_hat_x = n.x, in.n_hat_y = n.y, in.n_hat_z = n.z;
+    in.nearest = s.nearest();
+  }
+  kernels::shifting_velocity_ref(in, {u.x, u.y, u.z}, ctx.search.list(), p_.stage);
+}
+
+void Shifting::after_drift(StepContext& ctx, MassBudget&) {
+  auto& s = ctx.store;
+  const Index n = s.n_local();
+  const auto r = s.r();
+  const auto u = s.u_shift();
+  const std::int32_t* kind = s.kind();
+  const double dmax = p_.max_shift * ctx.model.dx, dt = ctx.dt;
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    if (kind[i] != static_cast<std::int32_t>(Kind::fluid)) continue;
+    double dx = dt * u.x[i], dy = dt * u.y[i], dz = dt * u.z[i];
+    const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (d > dmax) {
+      const double f = dmax / d;
+      dx *= f, dy *= f, dz *= f;
+    }
+    r.x[i] += Real(dx), r.y[i] += Real(dy), r.z[i] += Real(dz);
+  }
+}
+
+}  // namespace jetsph::physics

@@ -1,0 +1,37 @@
+/// @file shifting.hpp
+/// Particle shifting, an optional regularisation that is not part of physics.md: the δ+-SPH
+/// shifting of Sun et al., CMAME 315 (2017) 25–49 (equations in kernels/shifting/shifting.hpp).
+/// On with a [shifting] table. Each force pass (before the density, after the free-surface passes
+/// A–B, whose flag and normal it reads) computes the shifting velocity u_i of every fluid particle;
+/// the next step's drift moves the particle by δr_i = Δt u_i on top of Δt v_i (after_drift), with
+/// |δr_i| <= max_shift dx. Masses and velocities are untouched.
+/// Why: at R = 5 dx the jet's particles clump in close pairs (tensile instability of E26 at p < 0),
+/// which hide the free surface from E19 (cases/jet/README.md "Quick case: numerics").
+#pragma once
+#include "kernels/shifting/shifting.hpp"
+#include "physics/effect.hpp"
+
+namespace jetsph::physics {
+
+class Shifting final : public Effect {
+ public:
+  struct Params {
+    kernels::ShiftingStage::Params stage;
+    double coefficient = 1.0;  // C of Sun 2017 eq. (12) [-]
+    double velocity = 0;       // U: Ma = U/c_s [m s^-1] (default the model's v_ref)
+    double max_shift = 0.1;    // bound on |δr| per step [dx]
+    bool surface = true;       // free-surface projection (needs the free_surface effect)
+  };
+  explicit Shifting(const Params& p) : p_(p) {}
+  static std::unique_ptr<Effect> from_scene(scene::Scene& scene, const Model& model);
+
+  std::string_view name() const override { return "shifting"; }
+  void before_density(StepContext& ctx) override;
+  void after_drift(StepContext& ctx, MassBudget&) override;
+  const Params& params() const { return p_; }
+
+ private:
+  Params p_;
+};
+
+}  // namespace jetsph::physics
