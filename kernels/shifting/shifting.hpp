@@ -16,10 +16,14 @@
 /// (W_ij/W(dx) > 1 only for r_ij < dx): it separates close pairs, the tensile-instability clumps.
 /// Free surface (Sun 2017 §3.2): S_i of a surface particle is dominated by the missing half of
 /// its support and would push it outwards, so for particles at or near the surface (E19 flag, or
-/// colour c_i < c_band) only the tangential part is kept, u ← (I − n̂ n̂) u, with the outward
+/// colour c_i < c_band, or — `vicinity`, Sun's "vicinity of the surface" — within R_c of a
+/// surface particle: E16's nearest surface particle exists) only the tangential part is kept, u ← (I − n̂ n̂) u, with the outward
 /// normal n̂ of E22 (of the particle itself, else of its nearest surface particle, E16); a
 /// near-surface particle without a normal is not shifted. Without free-surface fields (no
 /// [free_surface]) every fluid particle gets the full shift. Non-fluid rows get u = 0.
+/// Optional `wall_gap`: fluid particles with a wall particle closer than wall_gap get no shift
+/// (at a nozzle lip the walls fill the colour, c ≈ 1, and the full shift pushes the fluid over the
+/// lip into the missing support).
 /// Positions only: masses are untouched and the density is a kernel sum (E10), so no field needs
 /// the Taylor correction of a shift.
 #pragma once
@@ -46,6 +50,8 @@ struct ShiftingStage {
     int n = 4;          // anti-clumping exponent (Sun 2017: 4) [-]
     double prefactor = 0;  // C · 2 R_c · U [m² s^-1]: u_i = −prefactor (projected) S_i
     double c_band = 0.97;  // colour below which a particle is near the surface (projected) [-]
+    bool vicinity = true;  // also project within R_c of a surface particle (E16 nearest >= 0)
+    double wall_gap = 0;   // no shift for fluid with a wall particle closer than this [m] (0: off)
   };
   struct In {
     const Real *x, *y, *z, *m;

@@ -208,5 +208,34 @@ TEST(Shifting, ExactLatticeSlabSurfaceShiftIsExactlyTangential) {
     }
 }
 
+TEST(Shifting, WallGapLeavesWallAdjacentFluidInPlace) {
+  // Slab under 3 wall layers, x and y jittered: without wall_gap the fluid next to the wall is
+  // shifted, with wall_gap = 1.5 dx the first fluid layer (1 dx from the wall) is not.
+  LatticeBody b = test::planar_slab(6, 8, 3);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+  for (Index i = 0; i < b.n; ++i)
+    if (b.kind[i] == static_cast<std::int32_t>(Kind::fluid)) b.x[i] += Real(jitter(rng)), b.y[i] += Real(jitter(rng));
+  const auto bl = test::brute_force_list(b, 3.4);
+  const std::size_t na = b.x.size();
+  std::vector<Real> ux(na), uy(na), uz(na);
+  auto p = params(b);
+  const kernels::ShiftingStage::In in{b.x.data(), b.y.data(), b.z.data(), b.m.data(), b.kind.data()};
+  double free = 0, gapped = 0, below = 0;
+  kernels::shifting_velocity_ref(in, {ux.data(), uy.data(), uz.data()}, bl.view(), p);
+  for (Index i = 0; i < b.n; ++i)
+    if (b.kind[i] == 0 && b.z[i] == 0) free = std::max(free, std::hypot(double(ux[i]), double(uy[i]), double(uz[i])));
+  p.wall_gap = 1.5;
+  kernels::shifting_velocity_ref(in, {ux.data(), uy.data(), uz.data()}, bl.view(), p);
+  for (Index i = 0; i < b.n; ++i) {
+    const double u = std::hypot(double(ux[i]), double(uy[i]), double(uz[i]));
+    if (b.kind[i] == 0 && b.z[i] == 0) gapped = std::max(gapped, u);
+    if (b.kind[i] == 0 && b.z[i] == -2) below = std::max(below, u);
+  }
+  EXPECT_GT(free, 1e-3);
+  EXPECT_EQ(gapped, 0);
+  EXPECT_GT(below, 1e-3) << "fluid 2 dx below the wall is still shifted";
+}
+
 }  // namespace
 }  // namespace jetsph

@@ -29,6 +29,10 @@ std::unique_ptr<Effect> Shifting::from_scene(scene::Scene& scene, const Model& m
                            "bound on the shift |δr| of one step");
   s.c_band = t.get_real("c_band", s.c_band, "-", Range::closed(0.0, 2.0),
                         "colour below which a particle is near the surface: tangential shift only");
+  s.vicinity = t.get_bool("vicinity", s.vicinity,
+                          "tangential shift also within R_c of a surface particle (Sun 2017's vicinity)");
+  s.wall_gap = model.dx * t.get_real("wall_gap", 0.0, "dx", Range::closed(0.0, 3.0),
+                                     "no shift for fluid closer than this to a wall particle (0: off)");
   p.surface = t.get_bool("free_surface", true,
                          "tangential shift at the free surface (E19 flag or colour < c_band; needs [free_surface])");
   if (!t.present()) return nullptr;
