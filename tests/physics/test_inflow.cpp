@@ -166,5 +166,48 @@ TEST(Inflow, ExitFluxAndProfileMatchPrescribedInflow) {
   }
 }
 
+// Validation 8's profile line at R = 10 dx (cases/validation/inflow_fine: the same tube at dx =
+// 7.5 µm). At R = 5 dx the SPH profile is flatter than the parabola (test above, 7.7 % at 2 dx
+// inside the exit); it converges with resolution. Measured 2026-12-15 from snapshots over
+// [40, 100] µs: inner 4 bins 0.4–0.5 %, all 5 bins 3.2–3.5 % at the exit plane and 4 dx inside.
+TEST(Inflow, ExitProfileWithinFivePercentAtTenParticlesPerRadius) {
+  auto sim = test::load_case("inflow_fine");
+  const double dx_f = sim->model().dx, t_end = sim->run_params().end_time;
+  ASSERT_NEAR(R / dx_f, 10.0, 1e-9);
+  const int n_bins = 5;
+  const double bin = R / n_bins;
+  // Probe planes: the exit (z = 0) and 30 µm inside, the plane of the coarse test's 2 dx.
+  analysis::ExitFlux exit(0.0, dx_f, {bin, R, n_bins, {0.0, 0.0}});
+  analysis::ExitFlux inside(4 * dx_f, dx_f, {bin, R, n_bins, {0.0, 0.0}});
+  bool averaging = false;
+  while (sim->time() < t_end - 1e-12) {
+    sim->step();
+    exit.sample(sim->store(), sim->time());
+    inside.sample(sim->store(), sim->time());
+    if (!averaging && sim->time() >= t_start) {
+      exit.clear_profile();
+      inside.clear_profile();
+      averaging = true;
+    }
+  }
+  const double q = exit.mean_flux(t_start, t_end);
+  std::printf("[inflow R = 10 dx] %lld steps: mean exit flux %.4f Q\n", sim->steps(), q / Q);
+  EXPECT_NEAR(q / Q, 1.0, 0.02);
+  const double v_ref = Q / (std::numbers::pi * R * R);
+  for (const auto* probe : {&exit, &inside}) {
+    double e2 = 0, n2 = 0;
+    for (int k = 0; k < n_bins; ++k) {
+      const double u = -probe->bin_mean_vz(k), th = 2 * v_ref * (1 - probe->bin_mean_r2(k) / (R * R));
+      std::printf("[inflow R = 10 dx] z = %4.1f dx  bin %d  <r> = %.2f dx  -v_z = %.4f  parabola %.4f  ratio %.4f\n",
+                  probe->z_plane() / dx_f, k, probe->bin_mean_r(k) / dx_f, u, th, u / th);
+      e2 += (u - th) * (u - th), n2 += th * th;
+    }
+    const double l2 = std::sqrt(e2 / n2);
+    std::printf("[inflow R = 10 dx] z = %4.1f dx: L2 relative profile error %.4f (all %d bins)\n",
+                probe->z_plane() / dx_f, l2, n_bins);
+    EXPECT_LT(l2, 0.05) << "exit profile off the parabola at z = " << probe->z_plane() / dx_f << " dx";
+  }
+}
+
 }  // namespace
 }  // namespace jetsph
