@@ -29,21 +29,22 @@ foreach(label unit kernels physics regression)
     DISCOVERY_TIMEOUT 60)
 endforeach()
 
-# Script tests (CLI behaviour, output read back with h5py). Each file tests/scripts/test_*.py or *.sh.
-file(GLOB _py CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_*.py)
-foreach(script ${_py})
-  get_filename_component(_name ${script} NAME_WE)
-  add_test(NAME ${_name} COMMAND ${JETSPH_PYTHON} ${script})
-  set_tests_properties(${_name} PROPERTIES LABELS "unit" ENVIRONMENT "${JETSPH_TEST_ENV}" TIMEOUT 600)
-endforeach()
+# Python script tests: every FOLDER/test_*.py becomes a ctest test with label LABEL, the tests'
+# environment, TIMEOUT and any further properties given after it.
+function(jetsph_script_tests folder label timeout)
+  file(GLOB _scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.py)
+  foreach(script ${_scripts})
+    get_filename_component(_name ${script} NAME_WE)
+    add_test(NAME ${_name} COMMAND ${JETSPH_PYTHON} ${script})
+    set_tests_properties(${_name} PROPERTIES LABELS "${label}" ENVIRONMENT "${JETSPH_TEST_ENV}"
+                         TIMEOUT ${timeout} ${ARGN})
+  endforeach()
+endfunction()
 
+# Script tests (CLI behaviour, output read back with h5py): tests/scripts/test_*.py.
+jetsph_script_tests(scripts unit 600)
 # The jet end to end (label jet, minutes): tests/jet/test_*.py run the jet scene, shortened.
-file(GLOB _jet CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/jet/test_*.py)
-foreach(script ${_jet})
-  get_filename_component(_name ${script} NAME_WE)
-  add_test(NAME ${_name} COMMAND ${JETSPH_PYTHON} ${script})
-  set_tests_properties(${_name} PROPERTIES LABELS "jet" ENVIRONMENT "${JETSPH_TEST_ENV}" TIMEOUT 900 PROCESSORS 2)
-endforeach()
+jetsph_script_tests(jet jet 900 PROCESSORS 2)
 
 # A serial build needs no MPI at run time, not even libmpi.so (issue 5; serial HDF5, CMakeLists.txt).
 if(NOT JETSPH_ENABLE_MPI AND NOT HDF5_IS_PARALLEL)
@@ -62,9 +63,4 @@ endif()
 
 # Stability suite (label stability, minutes; tests/stability/README.md): the hardest cases of the
 # paper's range, coarse and short, asserted against stated thresholds; known failures are XFAIL.
-file(GLOB _stab CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_*.py)
-foreach(script ${_stab})
-  get_filename_component(_name ${script} NAME_WE)
-  add_test(NAME ${_name} COMMAND ${JETSPH_PYTHON} ${script})
-  set_tests_properties(${_name} PROPERTIES LABELS "stability" ENVIRONMENT "${JETSPH_TEST_ENV}" TIMEOUT 900)
-endforeach()
+jetsph_script_tests(stability stability 900)
