@@ -25,6 +25,26 @@ constexpr double R = 7.5e-5;    // m, tube radius
 constexpr double Q = 9.7193e-8; // m³/s, [inflow] flow_rate
 constexpr double t_start = 4.0e-5;  // s: end of the start-up (≈ 7 tube acoustic times L/c_s = 5.5 µs)
 
+/// L2 relative error of a probe's time-averaged profile against the prescribed parabola, each
+/// bin's mean −v_z against 2 v_ref (1 − <r²>/R²) averaged over the same particles (exact for a
+/// profile linear in r²): over the inner bins (all but the wall bin) and over all; prints every bin
+/// (spacing `dx_print`).
+struct ProfileError {
+  double inner, all;
+};
+ProfileError profile_error(const analysis::ExitFlux& probe, int n_bins, double dx_print, const char* tag) {
+  const double v_ref = Q / (std::numbers::pi * R * R);
+  double e2 = 0, n2 = 0, e2_all = 0, n2_all = 0;
+  for (int k = 0; k < n_bins; ++k) {
+    const double u = -probe.bin_mean_vz(k), th = 2 * v_ref * (1 - probe.bin_mean_r2(k) / (R * R));
+    std::printf("[%s] z = %4.1f dx  bin %d  <r> = %.2f dx  n = %6lld  -v_z = %.4f  parabola %.4f  ratio %.4f\n", tag,
+                probe.z_plane() / dx_print, k, probe.bin_mean_r(k) / dx_print, probe.bin_count(k), u, th, u / th);
+    e2_all += (u - th) * (u - th), n2_all += th * th;
+    if (k < n_bins - 1) e2 += (u - th) * (u - th), n2 += th * th;
+  }
+  return {std::sqrt(e2 / n2), std::sqrt(e2_all / n2_all)};
+}
+
 const physics::Inflow& inflow_of(const integrator::Simulation& sim) {
   for (const auto& e : sim.effects())
     if (e->name() == "inflow") return static_cast<const physics::Inflow&>(*e);
@@ -141,20 +161,8 @@ TEST(Inflow, ExitFluxAndProfileMatchPrescribedInflow) {
   // generalized wall BC at R = 5 dx, whose effective no-slip surface lies beyond the last fluid
   // column; printed but not asserted): each bin's mean v_z against the parabola averaged over the same particles,
   // 2 v_ref (1 − <r²>/R²), v_ref = Q/(π R²) (exact for a profile linear in r²).
-  const double v_ref = Q / (std::numbers::pi * R * R);
   for (const auto* probe : {&exit, &inside, &mid}) {
-    double e2 = 0, n2 = 0, e2_all = 0, n2_all = 0;
-    for (int k = 0; k < n_bins; ++k) {
-      const double u = -probe->bin_mean_vz(k), th = 2 * v_ref * (1 - probe->bin_mean_r2(k) / (R * R));
-      std::printf("[inflow] z = %4.1f dx  bin %d  <r> = %.2f dx  n = %6lld  -v_z = %.4f  parabola %.4f  ratio %.4f\n",
-                  probe->z_plane() / dx, k, probe->bin_mean_r(k) / dx, probe->bin_count(k), u, th, u / th);
-      e2_all += (u - th) * (u - th), n2_all += th * th;
-      if (k < n_bins - 1) {
-        e2 += (u - th) * (u - th);
-        n2 += th * th;
-      }
-    }
-    const double l2 = std::sqrt(e2 / n2), l2_all = std::sqrt(e2_all / n2_all);
+    const auto [l2, l2_all] = profile_error(*probe, n_bins, dx, "inflow");
     std::printf("[inflow] z = %4.1f dx: L2 relative profile error %.4f (inner %d bins), %.4f (all bins); "
                 "buffer centre speed v_b = %.4f m/s\n",
                 probe->z_plane() / dx, l2, n_bins - 1, l2_all, inflow.centre_velocity());
@@ -193,16 +201,8 @@ TEST(Inflow, ExitProfileWithinFivePercentAtTenParticlesPerRadius) {
   const double q = exit.mean_flux(t_start, t_end);
   std::printf("[inflow R = 10 dx] %lld steps: mean exit flux %.4f Q\n", sim->steps(), q / Q);
   EXPECT_NEAR(q / Q, 1.0, 0.02);
-  const double v_ref = Q / (std::numbers::pi * R * R);
   for (const auto* probe : {&exit, &inside}) {
-    double e2 = 0, n2 = 0;
-    for (int k = 0; k < n_bins; ++k) {
-      const double u = -probe->bin_mean_vz(k), th = 2 * v_ref * (1 - probe->bin_mean_r2(k) / (R * R));
-      std::printf("[inflow R = 10 dx] z = %4.1f dx  bin %d  <r> = %.2f dx  -v_z = %.4f  parabola %.4f  ratio %.4f\n",
-                  probe->z_plane() / dx_f, k, probe->bin_mean_r(k) / dx_f, u, th, u / th);
-      e2 += (u - th) * (u - th), n2 += th * th;
-    }
-    const double l2 = std::sqrt(e2 / n2);
+    const double l2 = profile_error(*probe, n_bins, dx_f, "inflow R = 10 dx").all;
     std::printf("[inflow R = 10 dx] z = %4.1f dx: L2 relative profile error %.4f (all %d bins)\n",
                 probe->z_plane() / dx_f, l2, n_bins);
     EXPECT_LT(l2, 0.05) << "exit profile off the parabola at z = " << probe->z_plane() / dx_f << " dx";
