@@ -77,6 +77,7 @@ with tempfile.TemporaryDirectory() as tmp:
         (["fluid.mu=1.0e-3", "fluid.rho0=\"water\""], 2, "fluid.rho0"),
         (["domain.spacng=1.0e-3"], 1, "domain.spacng"),
         (["domain.kernel=gauss"], 1, "domain.kernel"),
+        (["free_surface.curvature_clamp=0.9"], 1, "free_surface.curvature_clamp"),  # above §3.2's 0.6
     ]
     for sets, line, key in bad_sets:
         out = os.path.join(tmp, "out_set")

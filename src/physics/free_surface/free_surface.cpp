@@ -48,6 +48,8 @@ std::unique_ptr<Effect> FreeSurface::from_scene(scene::Scene& scene, const Model
   p.correction.offset_in_dx = g.delta_off_dx;
   p.correction.literal_curvature =
       t.get_bool("literal_curvature", false, "use κ instead of the mean curvature κ/2 in C_i (D8)");
+  p.correction.h_clamp = t.get_real("curvature_clamp", p.correction.h_clamp, "-", Range::open_closed(0.0, 0.6),
+                                    "bound on |k h| of the mean curvature in C_i (physics.md §3.2: 0.6)");
   p.cap_correction = t.get_bool("cap_correction", false, "cap C_i Σ W_ij at the bulk lattice sum (§3.3 safeguard)");
   p.flag_hysteresis = t.get_real("flag_hysteresis", 0.0, "-", Range::closed(0.0, 0.2),
                                  "surface flag with hysteresis: set below c_surf - this, cleared above "
