@@ -155,6 +155,24 @@ class StencilWalk {
           _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + n), _mm256_maskz_compress_epi32(hit, j));
         n += static_cast<Index>(__builtin_popcount(hit));
       }
+      // The cell's last 1-7 candidates take the same step under a lane mask (masked loads do not
+      // touch memory past the cell). With ~36 particles per cell they were ~10 % of the candidates
+      // in the scalar loop below; now it runs only without AVX-512.
+      if (k < cell.end) {
+        const __mmask8 live = static_cast<__mmask8>((1u << (cell.end - k)) - 1u);
+        const __m512d dx = _mm512_sub_pd(px, _mm512_maskz_loadu_pd(live, x + k));
+        const __m512d dy = _mm512_sub_pd(py, _mm512_maskz_loadu_pd(live, y + k));
+        const __m512d dz = _mm512_sub_pd(pz, _mm512_maskz_loadu_pd(live, z + k));
+        const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                         _mm512_mul_pd(dz, dz));
+        const __m256i j = _mm256_maskz_loadu_epi32(live, items + k);
+        __mmask8 hit = live & _mm512_cmp_pd_mask(d2, r2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
+        if (no_walls) hit &= _mm256_cmpneq_epi32_mask(_mm256_maskz_loadu_epi32(live, kind + k), wall);
+        if constexpr (store)
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + n), _mm256_maskz_compress_epi32(hit, j));
+        n += static_cast<Index>(__builtin_popcount(hit));
+        k = cell.end;
+      }
 #endif
       for (; k < cell.end; ++k) {
         const double dx = p[0] - x[k], dy = p[1] - y[k], dz = p[2] - z[k];
