@@ -239,6 +239,7 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   install_stop_handlers();
   Progress progress(quiet ? nullptr : stderr, sim.run_params().end_time, sim.run_params().progress_interval);
   bool finished = false;
+  const auto first_step = sim.steps();  // a restart starts past 0: the stage table counts this process's steps
   try {
     finished = sim.run(writer.get(), &progress, after_step);
   } catch (const BlowUpError& e) {
@@ -270,8 +271,9 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   const double wall = progress.elapsed();
   const auto d = sim.diagnostics();
   const auto mb = sim.global_mass_budget();
-  fmt::print("\nstages ({} steps, {:.3f} s wall, {:.3g} particle-steps/s)\n{}", sim.steps(), wall,
-             wall > 0 ? double(sim.steps()) * double(d.n_fluid + d.n_wall + d.n_buffer) / wall : 0.0,
+  const auto steps_run = sim.steps() - first_step;
+  fmt::print("\nstages ({} steps, {:.3f} s wall, {:.3g} particle-steps/s)\n{}", steps_run, wall,
+             wall > 0 ? double(steps_run) * double(d.n_fluid + d.n_wall + d.n_buffer) / wall : 0.0,
              sim.timers().table(wall));
   fmt::print("ranks        {} x {} threads; {}\n", decomp::size(), omp_get_max_threads(),
              sim.decomposition().balance().describe());
