@@ -157,7 +157,9 @@ class StencilWalk {
       }
       // The cell's last 1-7 candidates take the same step under a lane mask (masked loads do not
       // touch memory past the cell). With ~36 particles per cell they were ~10 % of the candidates
-      // in the scalar loop below; now it runs only without AVX-512.
+      // in the scalar loop below; now it runs only without AVX-512. Kept apart from the main loop:
+      // one loop with a per-iteration mask measured no faster than the scalar tail (33.8 vs 33.9 ms
+      // per build, against 30.4 for this form).
       if (k < cell.end) {
         const __mmask8 live = static_cast<__mmask8>((1u << (cell.end - k)) - 1u);
         const __m512d dx = _mm512_sub_pd(px, _mm512_maskz_loadu_pd(live, x + k));
