@@ -58,7 +58,10 @@ void RunStats::on_start(integrator::Simulation& sim) {
   info_.rho0 = sim.model().eos.rho0;
 }
 
-void RunStats::on_step(integrator::Simulation& sim) { local_particle_steps_ += double(sim.store().n_local()); }
+void RunStats::on_step(integrator::Simulation& sim) {
+  local_particle_steps_ += double(sim.store().n_local());
+  local_segment_particle_steps_ += double(sim.store().n_local());
+}
 
 // With several ranks each counts its own particles; on_end sums them, a checkpoint holds the sum
 // (save_state is collective), and a restore gives it to rank 0.

@@ -272,8 +272,10 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   const auto d = sim.diagnostics();
   const auto mb = sim.global_mass_budget();
   const auto steps_run = sim.steps() - first_step;
+  // Σ of the particle count over this process's steps (the count grows while the jet fills).
+  const double particle_steps = decomp::sum(stats.local_particle_steps_this_process());
   fmt::print("\nstages ({} steps, {:.3f} s wall, {:.3g} particle-steps/s)\n{}", steps_run, wall,
-             wall > 0 ? double(steps_run) * double(d.n_fluid + d.n_wall + d.n_buffer) / wall : 0.0,
+             wall > 0 ? particle_steps / wall : 0.0,
              sim.timers().table(wall));
   fmt::print("ranks        {} x {} threads; {}\n", decomp::size(), omp_get_max_threads(),
              sim.decomposition().balance().describe());
