@@ -58,10 +58,7 @@ void RunStats::on_start(integrator::Simulation& sim) {
   info_.rho0 = sim.model().eos.rho0;
 }
 
-void RunStats::on_step(integrator::Simulation& sim) {
-  local_particle_steps_ += double(sim.store().n_local());
-  local_segment_particle_steps_ += double(sim.store().n_local());
-}
+void RunStats::on_step(integrator::Simulation& sim) { local_particle_steps_ += double(sim.store().n_local()); }
 
 // With several ranks each counts its own particles; on_end sums them, a checkpoint holds the sum
 // (save_state is collective), and a restore gives it to rank 0.
@@ -74,7 +71,8 @@ void RunStats::save_state(io::StateWriter& out) const {
 
 void RunStats::load_state(const io::StateReader& in) {
   wall_before_ = in.read_double("wall_s");
-  local_particle_steps_ = decomp::rank() == 0 ? in.read_double("particle_steps") : 0.0;
+  particle_steps_before_ = in.read_double("particle_steps");
+  local_particle_steps_ = decomp::rank() == 0 ? particle_steps_before_ : 0.0;
   steps0_ = in.read_int64("first_step");
   restored_ = true;
 }

@@ -58,9 +58,9 @@ class RunStats final : public integrator::Observer, public io::Checkpointable {
   void on_step(integrator::Simulation& sim) override;
   void on_end(integrator::Simulation& sim) override;
   const RunInfo& info() const { return info_; }
-  /// Σ over the steps of this process (not of the segments before a restart) of this rank's
-  /// particle count: the stage table's particle-steps (sum it over ranks).
-  double local_particle_steps_this_process() const { return local_segment_particle_steps_; }
+  /// Σ over this process's steps (not the segments before a restart) of the particle count, all
+  /// ranks: the stage table's particle-steps (after on_end).
+  double particle_steps_this_process() const { return info_.particle_steps - particle_steps_before_; }
 
   std::string checkpoint_key() const override { return "run_stats"; }
   void save_state(io::StateWriter& out) const override;
@@ -72,7 +72,7 @@ class RunStats final : public integrator::Observer, public io::Checkpointable {
   double wall_before_ = 0;  // stepping-loop wall time of the segments before this one [s]
   long long steps0_ = 0;  // step count at the start of the first segment
   double local_particle_steps_ = 0;  // this rank's Σ particle counts (summed over ranks at on_end)
-  double local_segment_particle_steps_ = 0;  // the same, this process only
+  double particle_steps_before_ = 0;  // all ranks' Σ of the segments before this one (the checkpoint's)
   bool restored_ = false;
 };
 

@@ -273,7 +273,7 @@ int execute(Prepared& p, const std::string& scene_path, const std::vector<std::s
   const auto mb = sim.global_mass_budget();
   const auto steps_run = sim.steps() - first_step;
   // Σ of the particle count over this process's steps (the count grows while the jet fills).
-  const double particle_steps = decomp::sum(stats.local_particle_steps_this_process());
+  const double particle_steps = stats.particle_steps_this_process();
   fmt::print("\nstages ({} steps, {:.3f} s wall, {:.3g} particle-steps/s)\n{}", steps_run, wall,
              wall > 0 ? particle_steps / wall : 0.0,
              sim.timers().table(wall));
