@@ -141,38 +141,32 @@ class StencilWalk {
       const __m512d px = _mm512_set1_pd(p[0]), py = _mm512_set1_pd(p[1]), pz = _mm512_set1_pd(p[2]),
                     r2 = _mm512_set1_pd(r2_);
       const __m256i self = _mm256_set1_epi32(i), wall = _mm256_set1_epi32(kWall);
-      for (; k + 8 <= cell.end; k += 8) {
-        const __m512d dx = _mm512_sub_pd(px, _mm512_loadu_pd(x + k));
-        const __m512d dy = _mm512_sub_pd(py, _mm512_loadu_pd(y + k));
-        const __m512d dz = _mm512_sub_pd(pz, _mm512_loadu_pd(z + k));
-        const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                         _mm512_mul_pd(dz, dz));
-        const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(items + k));
-        __mmask8 hit = _mm512_cmp_pd_mask(d2, r2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
-        if (no_walls)
-          hit &= _mm256_cmpneq_epi32_mask(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(kind + k)), wall);
-        if constexpr (store)
-          _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + n), _mm256_maskz_compress_epi32(hit, j));
-        n += static_cast<Index>(__builtin_popcount(hit));
-      }
       // The cell's last 1-7 candidates take the same step under a lane mask (masked loads do not
-      // touch memory past the cell). With ~36 particles per cell they were ~10 % of the candidates
-      // in the scalar loop below; now it runs only without AVX-512. Kept apart from the main loop:
-      // one loop with a per-iteration mask measured no faster than the scalar tail (33.8 vs 33.9 ms
-      // per build, against 30.4 for this form).
-      if (k < cell.end) {
-        const __mmask8 live = static_cast<__mmask8>((1u << (cell.end - k)) - 1u);
-        const __m512d dx = _mm512_sub_pd(px, _mm512_maskz_loadu_pd(live, x + k));
-        const __m512d dy = _mm512_sub_pd(py, _mm512_maskz_loadu_pd(live, y + k));
-        const __m512d dz = _mm512_sub_pd(pz, _mm512_maskz_loadu_pd(live, z + k));
+      // touch memory past the cell), so the scalar loop below runs only without AVX-512 (with ~36
+      // particles per cell the tail is ~10 % of the candidates). Full steps use plain loads: one
+      // loop masked throughout measured no faster than the old scalar tail.
+      auto step = [&](Index k0, auto masked, __mmask8 live) {
+        auto ld = [&](const double* a) {
+          if constexpr (decltype(masked)::value) return _mm512_maskz_loadu_pd(live, a + k0);
+          else return _mm512_loadu_pd(a + k0);
+        };
+        auto ldi = [&](const std::int32_t* a) {
+          if constexpr (decltype(masked)::value) return _mm256_maskz_loadu_epi32(live, a + k0);
+          else return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + k0));
+        };
+        const __m512d dx = _mm512_sub_pd(px, ld(x)), dy = _mm512_sub_pd(py, ld(y)), dz = _mm512_sub_pd(pz, ld(z));
         const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
                                          _mm512_mul_pd(dz, dz));
-        const __m256i j = _mm256_maskz_loadu_epi32(live, items + k);
+        const __m256i j = ldi(items);
         __mmask8 hit = live & _mm512_cmp_pd_mask(d2, r2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
-        if (no_walls) hit &= _mm256_cmpneq_epi32_mask(_mm256_maskz_loadu_epi32(live, kind + k), wall);
+        if (no_walls) hit &= _mm256_cmpneq_epi32_mask(ldi(kind), wall);
         if constexpr (store)
           _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + n), _mm256_maskz_compress_epi32(hit, j));
         n += static_cast<Index>(__builtin_popcount(hit));
+      };
+      for (; k + 8 <= cell.end; k += 8) step(k, std::false_type{}, __mmask8(0xFF));
+      if (k < cell.end) {
+        step(k, std::true_type{}, static_cast<__mmask8>((1u << (cell.end - k)) - 1u));
         k = cell.end;
       }
 #endif
