@@ -100,9 +100,13 @@ inline B rsqrt_nr(B x) {
   return y;
 }
 
-/// max(r², smallest normal): r² · rsqrt_nr(floor_r2(r²)) is then 0, not NaN, at r² = 0 (coincident
-/// particles, which the references treat as r = 0), and exact to rounding elsewhere.
-inline B floor_r2(B r2) { return xsimd::max(r2, B(std::numeric_limits<Real>::min())); }
+/// max(r², smallest normal float): r² · rsqrt_nr(floor_r2(r²)) is then 0, not NaN, at r² = 0
+/// (coincident particles, which the references treat as r = 0), and exact to rounding for every
+/// r² above the floor (r > 1e-19 in any unit). The floor is float's even in double because the
+/// AVX2 and SSE paths take their estimate in float: the smallest normal double converts to 0 there,
+/// rsqrt(0) = inf and the Newton step gives inf·(−inf) = NaN (found by the coincident pair of
+/// test_simd_equivalence). Terms with W′/r must still be masked at r = 0 (see momentum_simd).
+inline B floor_r2(B r2) { return xsimd::max(r2, B(Real(std::numeric_limits<float>::min()))); }
 
 /// Fields off .. off+3 of the records rec[idx[l] * stride + ...], l = 0 .. W−1, transposed into
 /// four registers (lane l = record idx[l]). `off` and `stride` are multiples of 4, the record array

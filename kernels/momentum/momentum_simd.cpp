@@ -55,9 +55,11 @@ void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairL
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB inside = (r2 < rc2) & (r2 > zero);
       const B rinv = rsqrt_nr(floor_r2(r2));
-      const B dWr = ker.dW(r2 * rinv) * rinv;                       // W′(r)/r <= 0
+      // W′(r)/r <= 0, and 0 outside R_c and for coincident pairs. The mask must sit here, not on a
+      // factor applied later: at r = 0, W′(0)·rsqrt(floor) overflows float, and inf·0 = NaN.
+      const B dWr = xsimd::select(inside, ker.dW(r2 * rinv) * rinv, zero);
       const B p_ij = (rho_i * p_j + rho_j * p_i) / (rho_i + rho_j);  // E27
-      const B vol = xsimd::select(inside, Vi2 + Vj2, zero);         // V_i² + V_j², 0 outside
+      const B vol = Vi2 + Vj2;                                       // V_i² + V_j²
       B fp = -p_ij * dWr;                                            // −p̃ ∇W_ij = fp r_ij
       if (av) {  // artificial pressure q_ij of approaching pairs (momentum.hpp)
         const B vr = (vxi - uxj) * dx + (vyi - uyj) * dy + (vzi - uzj) * dz;

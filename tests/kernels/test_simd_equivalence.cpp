@@ -3,7 +3,7 @@
 /// architecture compiled in that this CPU runs (kernels::available_archs(); `scalar` is the
 /// reference itself and is checked too, as the fallback path). The body mixes the edge cases of
 /// issue 7: rows of 0, 1, lane−1 and lane+1 neighbours (isolated clusters), pairs at exactly the
-/// support radius and just inside it, a liquid sphere with surface and bulk particles, wall and
+/// support radius and just inside it, a coincident pair (r = 0), a liquid sphere with surface and bulk particles, wall and
 /// buffer neighbours, and positions jittered off the lattice.
 ///
 /// Tolerance: |simd − ref| <= tol · max_i |ref_i| per output field, with
@@ -76,6 +76,12 @@ Body mixed_body() {
     }
     cx += 20;
   }
+  // A coincident pair (r = 0: no direction, every gradient term is 0 in the references) with a
+  // third particle beside it, as pairing leaves them in a detached droplet (see also
+  // MomentumCoincidentPairAtJetScale).
+  b.add(200, 20, 0);
+  b.add(200, 20, 0);
+  b.add(200.5, 20, 0);
   // Pairs at exactly R_c = 3h (W = 0, skipped) and just inside; exact in float and double.
   b.add(200, 0, 0);
   b.add(203, 0, 0);
@@ -189,6 +195,32 @@ TEST_P(SimdEquivalence, Momentum) {
       }
     }
   }
+}
+
+// At the jet's scale (h = 15 µm) W′(0)/h⁴ times rsqrt of the r² floor overflows float: the stage
+// must mask W′/r itself, as a mask on a later factor gives inf·0 = NaN (the quick jet in float
+// blew up this way at t = 0.87 ms, two particles of a detached droplet at the same position).
+TEST_P(SimdEquivalence, MomentumCoincidentPairAtJetScale) {
+  test::LatticeBody b;
+  b.dx = b.h = 1.5e-5;
+  for (int i = -2; i <= 2; ++i)
+    for (int j = -2; j <= 2; ++j)
+      for (int k = -2; k <= 2; ++k) b.add(i * b.dx, j * b.dx, k * b.dx);
+  b.add(0, 0, 0);  // on top of the centre particle
+  b.finish();
+  const std::size_t n = b.x.size();
+  const auto l = test::brute_force_list(b, 3.3 * b.h, kernels::simd_lane);
+  std::vector<Real> v(n, Real(4.5)), rho(n, Real(1000)), p(n, Real(-8e3)), ax(n), ay(n), az(n), gx(n), gy(n), gz(n);
+  v[n / 2] = Real(4.7);
+  rho[n - 1] = 1, p[n - 1] = 0;  // the padding dummy
+  const kernels::MomentumStage::In in{b.x.data(), b.y.data(), b.z.data(), v.data(), v.data(), v.data(), v.data(),
+                                      v.data(), v.data(), b.m.data(), rho.data(), p.data(), b.kind.data()};
+  const kernels::MomentumStage::Params prm{kernels::KernelKind::cubic_spike, b.h, 1e-3, 0.0, 55.0, 0.0, b.dx};
+  kernels::momentum_ref(in, {ax.data(), ay.data(), az.data()}, l.view(), prm);
+  kernels::momentum_simd(in, {gx.data(), gy.data(), gz.data()}, l.view(), prm, GetParam());
+  expect_close(ax, gx, b.n, "ax");
+  expect_close(ay, gy, b.n, "ay");
+  expect_close(az, gz, b.n, "az");
 }
 
 TEST_P(SimdEquivalence, WallExtrapolation) {
