@@ -68,6 +68,10 @@ void sum(std::span<long long> x) {
   if (active() && !x.empty())
     MPI_Allreduce(MPI_IN_PLACE, x.data(), static_cast<int>(x.size()), MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
 }
+void max(std::span<double> x) {
+  if (active() && !x.empty())
+    MPI_Allreduce(MPI_IN_PLACE, x.data(), static_cast<int>(x.size()), MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+}
 long long exscan(long long x) {
   if (!active()) return 0;
   long long out = 0;
@@ -159,6 +163,7 @@ long long max(long long x) { return x; }
 bool any(bool x) { return x; }
 void sum(std::span<double>) {}
 void sum(std::span<long long>) {}
+void max(std::span<double>) {}
 long long exscan(long long) { return 0; }
 std::vector<long long> allgather(long long x) { return {x}; }
 std::vector<double> allgatherv(std::span<const double> x) { return {x.begin(), x.end()}; }

@@ -449,7 +449,7 @@ void Simulation::step() {
     auto ctx = context();
     for (auto& e : effects_) e->after_drift(ctx, budget_);
   }
-  if (decomp::any(search_->needs_rebuild(s))) {  // displacement > skin/2, or the particle set changed (any rank)
+  if (search_->needs_rebuild(s, decomp::max)) {  // a pair may have closed by > skin, or the particle set changed (any rank)
     rebuild_lists();
   } else {
     ScopedTimer t(timers_, timers_.id("ghosts"));

@@ -35,6 +35,7 @@ using particles::ParticleStore;
 namespace {
 
 constexpr auto kWall = static_cast<std::int32_t>(Kind::wall);
+constexpr double inf = std::numeric_limits<double>::infinity();
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -272,6 +273,7 @@ void NeighbourSearch::rebuild(ParticleStore& store) {
   timings_.list = seconds_since(t2);
   timings_.total = seconds_since(t0);
   built_ = true;
+  frame_shift_ = {0, 0, 0};
   built_locals_ = store.n_local();
   built_ghosts_ = store.n_ghost();
   ++stats_.builds;
@@ -418,21 +420,37 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   stats_.mean_neighbours = n > 0 ? double(pairs) / n : 0.0;
 }
 
-bool NeighbourSearch::needs_rebuild(const ParticleStore& store) const {
-  if (!built_ || store.n_local() != built_locals_ || store.n_ghost() != built_ghosts_) return true;
-  const Index n = store.n_local();
+bool NeighbourSearch::needs_rebuild(const ParticleStore& store, MaxOverRanks max_over_ranks) {
+  const bool changed = !built_ || store.n_local() != built_locals_ || store.n_ghost() != built_ghosts_;
+  const Index n = changed ? 0 : store.n_local();
   const Real *x = store.real(Field::r, 0), *y = store.real(Field::r, 1),
              *z = store.real(Field::r, 2);
   const Real *bx = store.real(Field::r_build, 0), *by = store.real(Field::r_build, 1),
              *bz = store.real(Field::r_build, 2);
-  double max_d2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
+  const double cx = frame_shift_[0], cy = frame_shift_[1], cz = frame_shift_[2];
+  // One pass: max |d|², max |d − c|², and the box of the d (as max of −lo and of hi).
+  double d2 = 0, dc2 = 0, nlx = -inf, nly = -inf, nlz = -inf, hx = -inf, hy = -inf, hz = -inf;
+  int bad = 0;  // a non-finite displacement (std::max drops NaN): rebuild, the blow-up check names it
+#pragma omp parallel for schedule(static) \
+    reduction(max : d2, dc2, nlx, nly, nlz, hx, hy, hz) reduction(| : bad)
   for (Index i = 0; i < n; ++i) {
     const double dx = double(x[i]) - bx[i], dy = double(y[i]) - by[i], dz = double(z[i]) - bz[i];
-    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+    const double q = dx * dx + dy * dy + dz * dz;
+    bad |= !(q < inf);
+    d2 = std::max(d2, q);
+    const double ex = dx - cx, ey = dy - cy, ez = dz - cz;
+    dc2 = std::max(dc2, ex * ex + ey * ey + ez * ez);
+    nlx = std::max(nlx, -dx), nly = std::max(nly, -dy), nlz = std::max(nlz, -dz);
+    hx = std::max(hx, dx), hy = std::max(hy, dy), hz = std::max(hz, dz);
   }
+  std::array<double, 9> g{double(changed || bad), d2, dc2, nlx, nly, nlz, hx, hy, hz};
+  if (max_over_ranks) max_over_ranks(g);
+  if (g[0] != 0) return true;
   const double half_skin = 0.5 * params_.skin;
-  return !(max_d2 <= half_skin * half_skin);  // a NaN position also asks for a rebuild
+  if (!(std::min(g[1], g[2]) <= half_skin * half_skin)) return true;
+  for (int a = 0; a < 3; ++a)  // every rank computes the same c from the same reduced box
+    frame_shift_[a] = g[6 + a] >= -g[3 + a] ? 0.5 * (g[6 + a] - g[3 + a]) : 0.0;
+  return false;
 }
 
 void NeighbourSearch::wrap_positions(ParticleStore& store) const {

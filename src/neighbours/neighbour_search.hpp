@@ -8,12 +8,14 @@
 /// r_ij < support + skin, in ascending j (or ascending id with rows_by_id), rows padded with the
 /// dummy particle to a multiple of `lane`; with no_wall_wall_pairs, the rows of wall particles hold
 /// no wall j.
-/// needs_rebuild() is true when the largest displacement since the last build exceeds skin/2.
+/// needs_rebuild() is true when the displacements d_i since the last build, measured from a common
+/// frame shift c, may let a pair close by more than the skin: max_i |d_i − c| > skin/2 (see there).
 /// Between rebuilds update_ghosts() moves ghosts with their sources and copies fields to them.
 #pragma once
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "core/aligned.hpp"
@@ -92,8 +94,17 @@ class NeighbourSearch {
 
   /// Sort, ghosts, list. Drops and recreates the ghosts of `store`.
   void rebuild(particles::ParticleStore& store);
-  /// Largest displacement of a local particle since the last build > skin/2 (or never built).
-  bool needs_rebuild(const particles::ParticleStore& store) const;
+  /// Element-wise maximum over ranks, in place (decomp::max); the identity for one rank.
+  using MaxOverRanks = void (*)(std::span<double>);
+  /// True when the list may miss a pair, or never built, or the particle set changed.
+  /// For any pair, |r_ij(t)| >= |r_ij(t_b)| − |d_i − d_j| and |d_i − d_j| <= |d_i − c| + |d_j − c|
+  /// for any vector c common to all particles (all ranks, all images), so the list of t_b holds
+  /// every pair within the support while max_i |d_i − c| <= skin/2. c = 0 is the usual criterion;
+  /// here the smaller of max|d_i| and max|d_i − c| counts, with c the centre of the box of the d_i
+  /// at the previous call. A jet moving at U through static walls has d in [0, U t] along its
+  /// axis: c = U t/2 halves the largest |d − c|, and so doubles the steps between builds.
+  /// Updates c; a parallel run passes decomp::max so that every rank uses the same c and verdict.
+  bool needs_rebuild(const particles::ParticleStore& store, MaxOverRanks max_over_ranks = nullptr);
   /// Periodic wrap of local positions on periodic axes (call after the drift, before a rebuild).
   void wrap_positions(particles::ParticleStore& store) const;
   /// Ghost positions = source position + image shift; fields with `flags` copied from the sources.
@@ -140,6 +151,7 @@ class NeighbourSearch {
   std::vector<std::array<Real, 3>> ghost_shift_;
   AlignedVector<Index> offsets_, neighbours_;
   bool built_ = false;
+  std::array<double, 3> frame_shift_{0, 0, 0};  // c of needs_rebuild [m], 0 after each build
   struct Scratch;  // rebuild arrays kept between rebuilds (neighbour_search.cpp)
   std::unique_ptr<Scratch> scratch_;
 };

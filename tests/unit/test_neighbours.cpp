@@ -391,16 +391,64 @@ TEST(NeighbourSearch, SkinCriterion) {
   NeighbourSearch ns(params_for(0.1, skin), open_box());
   ns.rebuild(st);
   EXPECT_FALSE(ns.needs_rebuild(st));
+  // One particle moving alone among particles at rest: a pair closes by |d_17| at most, so the
+  // list holds until |d_17| = skin; the criterion (frame shift c = centre of the previous call's
+  // displacement box) asks for a rebuild between skin/2 and skin.
   const Real y0 = st.r().y[17];
   st.r().y[17] = y0 + Real(0.4 * skin);
-  EXPECT_FALSE(ns.needs_rebuild(st));
+  EXPECT_FALSE(ns.needs_rebuild(st));  // c = 0: |d| = 0.4 skin
   st.r().y[17] = y0 + Real(0.6 * skin);
-  EXPECT_TRUE(ns.needs_rebuild(st));
+  EXPECT_FALSE(ns.needs_rebuild(st));  // c = 0.2 skin ŷ: max |d − c| = 0.4 skin
+  st.r().y[17] = y0 + Real(0.9 * skin);
+  EXPECT_TRUE(ns.needs_rebuild(st));   // c = 0.3 skin ŷ: 0.6 skin
   ns.rebuild(st);
   EXPECT_FALSE(ns.needs_rebuild(st));
   EXPECT_EQ(ns.stats().builds, 2);
+  // Every particle moving together (a translating body): no pair closes, no rebuild, however far.
+  for (int k = 1; k <= 20; ++k) {
+    for (Index i = 0; i < st.n_local(); ++i) st.r().z[i] += Real(0.3 * skin);
+    ASSERT_FALSE(ns.needs_rebuild(st)) << "after a common shift of " << 0.3 * k << " skin";
+  }
+  st.r().x[3] += Real(1.01 * skin);  // ... until one leaves the common motion by more than the skin
+  EXPECT_TRUE(ns.needs_rebuild(st));
+  ns.rebuild(st);
   st.append_local(1);  // a changed store always needs a new list
   EXPECT_TRUE(ns.needs_rebuild(st));
+}
+
+// Whatever the motion, while needs_rebuild() says no, the list holds every pair within the support
+// (brute force over all pairs): a common drift, a shear and a random velocity per particle, so that
+// no frame is at rest and many pairs close at once. (A criterion of 1.2 skin instead of skin/2 fails.)
+TEST(NeighbourSearch, SkinCriterionKeepsEveryPairInShearFlow) {
+  const double support = 0.1, skin = 0.02;
+  ParticleStore st;
+  fill(st, uniform(1000, {0, 0, 0}, {1, 1, 1}, 21));
+  NeighbourSearch ns(params_for(support, skin), open_box());
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<std::array<double, 3>> vel(1000);  // per id, per step
+  for (auto& w : vel) w = {2e-3 + 1e-3 * u(rng), 1e-3 * u(rng), 1e-3 * u(rng)};
+  long long checks = 0;
+  for (int step = 0; step < 150; ++step) {
+    if (ns.needs_rebuild(st)) ns.rebuild(st);
+    const PairListView l = ns.list();
+    const auto r = st.r();
+    for (Index i = 0; i < st.n_local(); ++i)
+      for (Index j = 0; j < st.n_local(); ++j) {
+        const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
+        if (j == i || dx * dx + dy * dy + dz * dz >= support * support) continue;
+        const Index* b = l.neighbours + l.offsets[i];
+        const Index* e = l.neighbours + l.offsets[i + 1];
+        ASSERT_NE(std::find(b, e, j), e) << "step " << step << ": pair " << i << "-" << j << " missing";
+        ++checks;
+      }
+    for (Index i = 0; i < st.n_local(); ++i) {
+      const auto& w = vel[std::size_t(st.id()[i])];
+      r.x[i] += Real(w[0] + 3e-3 * double(r.y[i])), r.y[i] += Real(w[1]), r.z[i] += Real(w[2]);
+    }
+  }
+  EXPECT_GT(checks, 200000);
+  EXPECT_GT(ns.stats().builds, 10);  // relative motion does ask for rebuilds
 }
 
 TEST(NeighbourSearch, WrapKeepsTheDisplacement) {
@@ -423,8 +471,9 @@ TEST(NeighbourSearch, WrapKeepsTheDisplacement) {
   EXPECT_NEAR(st.r().x[i], 0.999 + 0.3 * skin - 1, wrap_tol);
   EXPECT_NEAR(st.r().z[i], 0.001 - 0.3 * skin + 1, wrap_tol);
   EXPECT_FALSE(ns.needs_rebuild(st));
-  // Further on to a total displacement beyond skin / 2.
-  st.r().x[i] += Real(0.2 * skin);
+  // Further on to a displacement beyond the skin relative to the particles at rest (the frame
+  // shift of the previous call, (0.15, 0, −0.15) skin, leaves |d − c| ≈ 0.96 skin > skin / 2).
+  st.r().x[i] += Real(0.8 * skin);
   ns.wrap_positions(st);
   EXPECT_TRUE(ns.needs_rebuild(st));
   // A fresh list from the wrapped positions matches the brute force.
