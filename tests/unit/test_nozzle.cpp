@@ -384,6 +384,7 @@ void expect_scene_agrees_with_layout(const std::string& file, double dx, int liq
   EXPECT_NEAR(outlet->params().z_min, l.z_outlet, z_tol);
   EXPECT_NEAR(outlet->params().radius, l.stray_radius, z_tol);
   EXPECT_GT(outlet->params().z_max, l.z_top);
+  EXPECT_NEAR(outlet->params().layer, 3 * dx, z_tol);  // R_c at h = dx: the ballistic outflow layer
   EXPECT_NEAR(vibration->params().region_z_min, l.z_reservoir, z_tol);
   EXPECT_NEAR(vibration->params().amplitude, amplitude, 1e-12);
   // Buffer speeds: the E31 profile, times the start-up ramp at t = 0 when the scene ramps.

@@ -15,6 +15,8 @@ std::unique_ptr<Effect> Outlet::from_scene(scene::Scene& scene, const Model&) {
   p.z_max = t.get_real("z_max", 1e300, "m", Range{}, "particles above this height have escaped");
   p.radius = t.get_real("radius", 1e300, "m", Range::positive(), "particles farther from the axis have escaped");
   p.axis = t.get_vec3("axis", {0.0, 0.0, 0.0}, "m", "a point of the vertical axis");
+  p.layer = t.get_real("layer", 0.0, "m", Range::non_negative(),
+                       "outflow layer above z_min where fluid moves ballistically (a = body force; 0: none)");
   if (t.present() && p.z_max <= p.z_min) t.fail("z_max", "z_max must exceed z_min");
   if (!t.present()) return nullptr;
   return std::make_unique<Outlet>(p);
@@ -44,6 +46,20 @@ void Outlet::select_removals(StepContext& ctx, std::vector<char>& keep, MassBudg
   }
   budget.removed += removed;
   budget.n_removed += count;
+}
+
+void Outlet::add_force(StepContext& ctx) {
+  if (!(p_.layer > 0)) return;
+  auto& s = ctx.store;
+  const Index n = s.n_local();
+  const auto r = s.r(), a = s.a(), b = s.b();
+  const std::int32_t* kind = s.kind();
+  const Real top = Real(p_.z_min + p_.layer);
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    if (kind[i] != static_cast<std::int32_t>(Kind::fluid) || !(r.z[i] < top)) continue;
+    a.x[i] = b.x[i], a.y[i] = b.y[i], a.z[i] = b.z[i];
+  }
 }
 
 }  // namespace jetsph::physics
