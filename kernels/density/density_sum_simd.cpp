@@ -25,7 +25,7 @@ void run(const DensitySumStage::In& in, const DensitySumStage::Out& out, const P
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc));
   const Real self = ker.W(B(Real(0))).get(0);
-#pragma omp parallel for schedule(static, row_chunk)
+#pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != static_cast<std::int32_t>(Kind::fluid)) {
       out.wsum[i] = Real(0);

@@ -35,7 +35,7 @@ void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairL
   const bool as = p.stress > 0;
   const Kernel<K> W_scalar(p.h);
   const B as_coef(Real(0.5 * p.stress)), inv_W_dx(Real(as ? 1.0 / W_scalar.W(p.dx) : 1.0));
-#pragma omp parallel for schedule(static, row_chunk)
+#pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != static_cast<std::int32_t>(Kind::fluid)) {
       out.ax[i] = out.ay[i] = out.az[i] = Real(0);

@@ -38,7 +38,7 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
   const double w0 = double(ker.W(zero).get(0));
   const double cover_r2 = (prm.cover_radius_dx * prm.dx) * (prm.cover_radius_dx * prm.dx);
 
-#pragma omp parallel for schedule(static, row_chunk)
+#pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != kind_fluid) {  // wall / buffer rows: neutral (§4: they count as liquid)
       out.colour[i] = 1;
@@ -139,7 +139,7 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
   const double delta_off = prm.delta_off_dx * prm.dx;
   const double d_none = surface_distance_none_in_rc * rc;
 
-#pragma omp parallel for schedule(static, row_chunk)
+#pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != kind_fluid) {
       out.gx[i] = 0; out.gy[i] = 0; out.gz[i] = 0;
@@ -240,7 +240,7 @@ void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out,
   const double rc = support_in_h * prm.h;
   const B rc2(Real(rc * rc)), zero(Real(0));
 
-#pragma omp parallel for schedule(static, row_chunk)
+#pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (!in_band(i)) {  // κ = 0 outside B (and on wall / buffer rows)
       out.kappa[i] = 0;
@@ -299,7 +299,7 @@ void curvature_extension_run(const CurvatureExtensionStage::In& in, const Curvat
   const B rc2(Real(rc * rc)), zero(Real(0));
   const double w0 = double(ker.W(zero).get(0));
 
-#pragma omp parallel for schedule(static, row_chunk)
+#pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (!in_F(i)) {
       out.kappa_F[i] = 0;

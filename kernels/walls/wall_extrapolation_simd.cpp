@@ -28,7 +28,7 @@ void run(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out
   const BKernel<K> ker(p.h);
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc)), zero(Real(0)), one(Real(1));
-#pragma omp parallel for schedule(static, row_chunk)
+#pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index w = 0; w < list.n_rows; ++w) {
     if (in.kind[w] == fluid) continue;
     const B xw(in.x[w]), yw(in.y[w]), zw(in.z[w]);

@@ -17,10 +17,13 @@ struct PairListView {
   Index n_index = 0;
 };
 
-/// OpenMP chunk of the row loops: schedule(static, row_chunk) deals rows out round-robin, so that
-/// threads get equal shares of fluid and wall rows, whose costs differ by stage (with plain
-/// static halves of a Morton-ordered dam break one thread held ~80 % of the fluid rows;
-/// perf/README.md "OpenMP"). Rows are independent: the schedule does not change any result.
+/// OpenMP chunk of the row loops. The references deal rows out round-robin (schedule(static,
+/// row_chunk)), so that threads get equal shares of fluid and wall rows, whose costs differ by
+/// stage (with plain static halves of a Morton-ordered dam break one thread held ~80 % of the
+/// fluid rows; perf/README.md "OpenMP"). The SIMD stages and the list passes take chunks on demand
+/// (schedule(dynamic, row_chunk)): on a shared node a thread whose core is also running something
+/// else otherwise holds the others at the barrier (perf/README.md, session 5). Rows are
+/// independent: the schedule does not change any result (bitwise-equal restarts).
 inline constexpr int row_chunk = 256;
 
 }  // namespace jetsph

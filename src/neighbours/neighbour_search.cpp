@@ -372,7 +372,7 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
 #pragma omp parallel
   {
     StencilWalk walk(grid, buckets, r, pos, list_radius(), kinds);
-#pragma omp for schedule(static, row_chunk)
+#pragma omp for schedule(dynamic, row_chunk)
     for (Index i = 0; i < n; ++i) count[i] = walk.count(i, cell[i]);
   }
   long long pairs = 0;
@@ -400,7 +400,7 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   {
     StencilWalk walk(grid, buckets, r, pos, list_radius(), kinds);
     std::vector<std::pair<std::int64_t, Index>> keyed;  // (id, j): ids loaded once per entry
-#pragma omp for schedule(static, row_chunk)
+#pragma omp for schedule(dynamic, row_chunk)
     for (Index i = 0; i < n; ++i) {
       const std::span<const Index> found = walk.collect(i, cell[i]);
       Index* row = neighbours_.data() + offsets_[i];
