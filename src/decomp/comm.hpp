@@ -35,9 +35,9 @@ long long max(long long x);
 bool any(bool x);
 /// Element-wise sum over ranks, in place.
 void sum(std::span<double> x);
+void sum(std::span<long long> x);
 /// Element-wise maximum over ranks, in place.
 void max(std::span<double> x);
-void sum(std::span<long long> x);
 /// Exclusive prefix sum over ranks (0 on rank 0).
 long long exscan(long long x);
 /// Every rank's value, in rank order.
