@@ -16,6 +16,7 @@
 #include "analysis/exit_flux.hpp"
 #include "physics/inflow/inflow.hpp"
 #include "physics_fixture.hpp"
+#include "tests/test_precision.hpp"
 
 namespace jetsph {
 namespace {
@@ -75,7 +76,9 @@ TEST(Inflow, StreamlineSpeedsCarryQ) {
     const double xs = (key.first + 0.5) * dx, ys = (key.second + 0.5) * dx;
     sum += inflow.speed(std::hypot(xs, ys));
   }
-  EXPECT_NEAR(dx * dx * sum / Q, 1.0, 1e-12);
+  // Float: Inflow normalises with the streamline radii of the float-stored buffer positions, the
+  // test with the exact (k + 1/2) dx: a relative speed difference of order real_eps.
+  EXPECT_NEAR(dx * dx * sum / Q, 1.0, test::widen(1e-12, test::real_eps));
   auto& s = sim->store();
   for (Index i = 0; i < s.n_local(); ++i) {
     if (s.kind()[i] != static_cast<std::int32_t>(Kind::buffer)) continue;
