@@ -3,8 +3,8 @@
 /// architecture compiled in that this CPU runs (kernels::available_archs(); `scalar` is the
 /// reference itself and is checked too, as the fallback path). The body mixes the edge cases of
 /// issue 7: rows of 0, 1, lane−1 and lane+1 neighbours (isolated clusters), pairs at exactly the
-/// support radius and just inside it, a coincident pair (r = 0), a liquid sphere with surface and bulk particles, wall and
-/// buffer neighbours, and positions jittered off the lattice.
+/// support radius and just inside it, a coincident pair (r = 0), a liquid sphere with surface and
+/// bulk particles, wall and buffer neighbours, and positions jittered off the lattice.
 ///
 /// Tolerance: |simd − ref| <= tol · max_i |ref_i| per output field, with
 ///   double: tol = 1e-12. The SIMD path differs from the reference only by round-off: 1/r from
