@@ -163,13 +163,19 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB in_rc = r2 < rc2;
-      const BB before = (xj < best_x) | ((xj == best_x) & ((yj < best_y) | ((yj == best_y) & (zj < best_z))));
-      const BB cand = in_rc & (sj > zero) & ((r2 < best_r2) | ((r2 == best_r2) & before));
-      best_r2 = xsimd::select(cand, r2, best_r2);
-      best_j = xsimd::select(cand, jr, best_j);
-      best_x = xsimd::select(cand, xj, best_x);
-      best_y = xsimd::select(cand, yj, best_y);
-      best_z = xsimd::select(cand, zj, best_z);
+      // E16 candidates: flagged j within R_c no farther than the lane's best. Most registers of
+      // a row hold none (the surface is a thin layer), so the tie-break and the five selects run
+      // only when one lane has one; skipping them changes nothing (every select would keep).
+      const BB near = in_rc & (sj > zero) & (r2 <= best_r2);
+      if (xsimd::any(near)) {
+        const BB before = (xj < best_x) | ((xj == best_x) & ((yj < best_y) | ((yj == best_y) & (zj < best_z))));
+        const BB cand = near & ((r2 < best_r2) | before);
+        best_r2 = xsimd::select(cand, r2, best_r2);
+        best_j = xsimd::select(cand, jr, best_j);
+        best_x = xsimd::select(cand, xj, best_x);
+        best_y = xsimd::select(cand, yj, best_y);
+        best_z = xsimd::select(cand, zj, best_z);
+      }
       const B rinv = rsqrt_nr(floor_r2(r2));
       const B dwr = xsimd::select(in_rc & (r2 > zero), v0 * ker.dW(r2 * rinv) * rinv, zero);
       const B sc = (cj - ci) * dwr;  // E20
