@@ -47,7 +47,8 @@ struct ColourMatrixStage {
   /// Counted in surface_ref.cpp for the cubic spike, one pair inside the support, default switches:
   /// geometry 9 (3 sub, 3 mul + 2 add for r², sqrt), kernel 9 (q, t, W 4, W′ 3; q and t shared),
   /// V⁰ 1, colour 2, f = V⁰W′/r 2, f·d 3, L 12 (6 mul + 6 sub). The cover vector adds 7 per pair
-  /// (b += d/r) and a second sweep of the row, 8 per pair (probe-point distance²).
+  /// (b += d/r) and a second sweep of the row, 8 per pair (probe-point distance²). With Out::wsum
+  /// (as the step runs it) 1 more (the add of W).
   static constexpr double flops_per_pair = 38;
   /// j loads, no reuse: x, y, z, m + kind + index.
   static constexpr double bytes_per_pair = 4 * sizeof(Real) + 8;
@@ -77,6 +78,11 @@ struct ColourMatrixStage {
     Real *Linv_xx, *Linv_xy, *Linv_xz, *Linv_yy, *Linv_yz, *Linv_zz;
     std::int32_t* surface;  // E19 flag: 1 = free-surface particle
     Real* det_L = nullptr;  // optional (may be null): det of the uninverted L_i (diagnostics, tests)
+    /// Optional (may be null): the kernel sum of E10, wsum_i = Σ_j W_ij with self, exactly as
+    /// DensitySumStage computes it (0 on non-fluid rows). Pass A and the density sum read the same
+    /// neighbours and none of each other's values, so the free surface fuses them into one walk
+    /// (perf-notes.md, "Levers"); the SIMD version then gives density_sum_simd's values bit for bit.
+    Real* wsum = nullptr;
   };
   /// |simd − ref| <= tol · max|ref| per field (Real = double); L⁻¹ amplifies by up to 1/det_min.
   static constexpr double tol = 1e-10;

@@ -65,10 +65,12 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
       out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
       out.surface[i] = 0;
       if (out.det_L) out.det_L[i] = 1;
+      if (out.wsum) out.wsum[i] = 0;
       continue;
     }
     const double xi = in.x[i], yi = in.y[i], zi = in.z[i];
     double c = double(in.m[i]) * inv_rho0 * w0;  // E17 self term
+    double wsum = w0;                            // E10 self term (Out::wsum)
     double lxx = 0, lxy = 0, lxz = 0, lyy = 0, lyz = 0, lzz = 0;
     double bx = 0, by = 0, bz = 0;  // E19 cover vector Σ e_ij
     int n_real = 0;
@@ -78,7 +80,9 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
       if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
       const double r = std::sqrt(p.r2);                                              // [1]
       const double v0 = double(in.m[j]) * inv_rho0;                                  // [1]
-      c += v0 * ker.W(r);  // E17, all kinds count as liquid  [2] + W [6: q, t, 4]
+      const double w = ker.W(r);
+      c += v0 * w;  // E17, all kinds count as liquid  [2] + W [6: q, t, 4]
+      wsum += w;    // E10 (Out::wsum)
       if (r > 0) {
         // ∇_i W_ij = W′/r d with d = r_i − r_j, and r_j − r_i = −d:
         // L^{αβ} += V⁰ (W′/r) d_α (−d_β), accumulated as a subtraction (E18; ≈ 0.9447 I in the bulk)
@@ -96,6 +100,7 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
     // E18: inverse by cofactors in double; identity if (nearly) singular or too few neighbours.
     store_correction_inverse(out, i, lxx, lxy, lxz, lyy, lyz, lzz, n_real, prm);
     out.colour[i] = Real(c);
+    if (out.wsum) out.wsum[i] = Real(wsum);
 
     // E19 surface flag.
     std::int32_t flag = c < prm.c_surf ? 1 : 0;

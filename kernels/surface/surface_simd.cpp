@@ -35,7 +35,8 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
   const BKernel<K> ker(prm.h);
   const double rc = support_in_h * prm.h;
   const B rc2(Real(rc * rc)), zero(Real(0)), one(Real(1));
-  const double w0 = double(ker.W(zero).get(0));
+  const Real w_self = ker.W(zero).get(0);
+  const double w0 = double(w_self);
   const double cover_r2 = (prm.cover_radius_dx * prm.dx) * (prm.cover_radius_dx * prm.dx);
 
 #pragma omp parallel for schedule(dynamic, row_chunk)
@@ -46,11 +47,12 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
       out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
       out.surface[i] = 0;
       if (out.det_L) out.det_L[i] = 1;
+      if (out.wsum) out.wsum[i] = 0;
       continue;
     }
     const double xi = in.x[i], yi = in.y[i], zi = in.z[i];
     const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]);
-    B c = zero, lxx = zero, lxy = zero, lxz = zero, lyy = zero, lyz = zero, lzz = zero;
+    B c = zero, ws = zero, lxx = zero, lxy = zero, lxz = zero, lyy = zero, lyz = zero, lzz = zero;
     B bx = zero, by = zero, bz = zero, nr = zero;
     const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
@@ -61,7 +63,9 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
       const BB in_rc = r2 < rc2;
       const B rinv = rsqrt_nr(floor_r2(r2));
       const B r = r2 * rinv;
-      c += xsimd::select(in_rc, v0 * ker.W(r), zero);                       // E17
+      const B w = ker.W(r);
+      c += xsimd::select(in_rc, v0 * w, zero);                              // E17
+      ws += xsimd::select(in_rc, w, zero);                                  // E10 (Out::wsum)
       const BB nz = in_rc & (r2 > zero);
       const B f = xsimd::select(nz, v0 * ker.dW(r) * rinv, zero);           // V⁰ W′/r
       const B fx = f * dx, fy = f * dy, fz = f * dz;
@@ -80,6 +84,7 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
     // E18 as in colour_matrix_ref.
     store_correction_inverse(out, i, Lxx, Lxy, Lxz, Lyy, Lyz, Lzz, n_real, prm);
     out.colour[i] = Real(cs);
+    if (out.wsum) out.wsum[i] = Real(w_self + hsum(ws));  // density_sum_simd's expression
     // E19 surface flag.
     std::int32_t flag = cs < prm.c_surf ? 1 : 0;
     if constexpr (Cover) {

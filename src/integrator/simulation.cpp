@@ -262,8 +262,8 @@ void Simulation::compute_forces() {
     for (auto& e : effects_) e->add_body_acceleration(ctx);
     search_->refresh_ghosts(s, Field::b);
   }
-  // Pass A: Σ_j W_ij (E10).
-  {
+  // Pass A: Σ_j W_ij (E10), here unless an effect's pass A computes it in its own walk.
+  if (std::none_of(effects_.begin(), effects_.end(), [](const auto& e) { return e->writes_kernel_sum(); })) {
     ScopedTimer t(timers_, timers_.id(kernels::DensitySumStage::name));
     kernels::density_sum({r.x, r.y, r.z, kind}, {s.wsum()}, search_->list(), {model_.kernel, model_.h},
                          model_.kernels);

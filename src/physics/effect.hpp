@@ -67,6 +67,10 @@ class Effect {
   virtual void insert_particles(StepContext&, MassBudget&) {}
   /// Passes A–C of §8 (free surface, normals, curvature), before the density.
   virtual void before_density(StepContext&) {}
+  /// True when before_density also writes the kernel sum wsum (E10) of every local row, as the
+  /// free surface does in its pass A (one walk over the neighbours for both): the driver then
+  /// skips its own density_sum stage.
+  virtual bool writes_kernel_sum() const { return false; }
   /// Pass D of §8: boundary particles' pressure, density and velocity.
   virtual void boundary(StepContext&) {}
   /// Pass E of §8: forces added to a after the momentum stage (surface tension).

@@ -261,11 +261,11 @@ TEST_P(SimdEquivalence, WallExtrapolation) {
 /// every stage is compared on identical inputs.
 struct Surf {
   std::size_t n;
-  std::vector<Real> c, lxx, lxy, lxz, lyy, lyz, lzz, det, gx, gy, gz, delta, nx, ny, nz, d, kappa, kappaF;
+  std::vector<Real> c, lxx, lxy, lxz, lyy, lyz, lzz, det, wsum, gx, gy, gz, delta, nx, ny, nz, d, kappa, kappaF;
   std::vector<std::int32_t> surf;
   std::vector<Index> nearest;
   explicit Surf(std::size_t n_)
-      : n(n_), c(n, 1), lxx(n, 1), lxy(n, 0), lxz(n, 0), lyy(n, 1), lyz(n, 0), lzz(n, 1), det(n, 1), gx(n, 0),
+      : n(n_), c(n, 1), lxx(n, 1), lxy(n, 0), lxz(n, 0), lyy(n, 1), lyz(n, 0), lzz(n, 1), det(n, 1), wsum(n, -1), gx(n, 0),
         gy(n, 0), gz(n, 0), delta(n, 0), nx(n, 0), ny(n, 0), nz(n, 0), d(n, 0), kappa(n, 0), kappaF(n, 0),
         surf(n, 0), nearest(n, -1) {}
 };
@@ -287,11 +287,22 @@ void surface_chain(SimdArch arch, Switches sw) {
   const kernels::ColourMatrixStage::In ia{b.x.data(), b.y.data(), b.z.data(), b.m.data(), b.kind.data()};
   auto oa = [](Surf& s) {
     return kernels::ColourMatrixStage::Out{s.c.data(), s.lxx.data(), s.lxy.data(), s.lxz.data(), s.lyy.data(),
-                                           s.lyz.data(), s.lzz.data(), s.surf.data(), s.det.data()};
+                                           s.lyz.data(), s.lzz.data(), s.surf.data(), s.det.data(), s.wsum.data()};
   };
   kernels::colour_matrix_ref(ia, oa(R), l, pa);
   kernels::colour_matrix_simd(ia, oa(S), l, pa, arch);
   expect_close(R.c, S.c, b.n, "colour");
+  // The fused kernel sum (Out::wsum) is density_sum's: within tolerance for the reference, bit for
+  // bit for the SIMD path (same expression, same order), so fusing changes no run.
+  expect_close(R.wsum, S.wsum, b.n, "wsum of pass A");
+  {
+    std::vector<Real> ref(n, -2), simd(n, -3);
+    const kernels::DensitySumStage::In id{b.x.data(), b.y.data(), b.z.data(), b.kind.data()};
+    kernels::density_sum_ref(id, {ref.data()}, l, {sw.kernel, b.h});
+    kernels::density_sum_simd(id, {simd.data()}, l, {sw.kernel, b.h}, arch);
+    expect_close(ref, R.wsum, b.n, "wsum of pass A vs density_sum_ref");
+    for (Index i = 0; i < b.n; ++i) ASSERT_EQ(simd[i], S.wsum[i]) << "row " << i;
+  }
   expect_close(R.det, S.det, b.n, "det L");
   for (auto f : std::initializer_list<std::vector<Real> Surf::*>{&Surf::lxx, &Surf::lxy, &Surf::lxz, &Surf::lyy, &Surf::lyz, &Surf::lzz})
     expect_close(R.*f, S.*f, b.n, "Linv");

@@ -88,6 +88,8 @@ TEST(Pipeline, SurfaceTensionSwitchesTheFreeSurfacePassesOn) {
   for (const char* s : {"colour_matrix", "colour_gradient", "curvature", "curvature_extension", "surface_force"})
     EXPECT_TRUE(ran(sim, s)) << s;
   EXPECT_FALSE(ran(sim, "wall_extrapolation"));
+  // Pass A writes the kernel sum in its own walk (FreeSurface::writes_kernel_sum).
+  EXPECT_FALSE(ran(sim, "density_sum"));
 }
 
 TEST(Pipeline, FreeSurfaceWithoutCurvatureSkipsPassC) {

@@ -72,8 +72,10 @@ void FreeSurface::before_density(StepContext& ctx) {
   auto& T = ctx.timers;
   {
     ScopedTimer t(T, T.id(kernels::ColourMatrixStage::name));
-    kernels::colour_matrix({r.x, r.y, r.z, m, kind}, {s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf()},
-                           list, p_.colour, ctx.model.kernels);
+    // Pass A with the density sum of E10 in the same walk (writes_kernel_sum).
+    kernels::colour_matrix({r.x, r.y, r.z, m, kind},
+                           {s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf(), nullptr, s.wsum()}, list,
+                           p_.colour, ctx.model.kernels);
     if (p_.flag_hysteresis > 0) apply_flag_hysteresis(ctx);
     nb.refresh_ghosts(s, Field::colour);
     nb.refresh_ghosts(s, Field::Linv);

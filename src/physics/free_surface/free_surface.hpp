@@ -37,6 +37,7 @@ class FreeSurface final : public Effect {
 
   std::string_view name() const override { return "free_surface"; }
   void before_density(StepContext& ctx) override;
+  bool writes_kernel_sum() const override { return true; }
   /// flag_hysteresis: the last flag by particle id.
   void save_state(io::StateWriter& out) const override;
   void load_state(const io::StateReader& in) override;
