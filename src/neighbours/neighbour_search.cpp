@@ -1,7 +1,7 @@
 /// @file neighbour_search.cpp
 /// Morton ordering, periodic ghosts and the full CSR Verlet list (neighbour_search.hpp, STYLE.md
-/// "Particle data"). Every loop over particles is an OpenMP loop; the list is built in two passes
-/// (count, prefix sum, fill) in which each row is written by one thread only, so no atomics.
+/// "Particle data"). Every loop over particles is an OpenMP loop; the list is built in one walk:
+/// threads fill chunks of rows into their own buffers and append them in row order, so no atomics.
 #include "neighbours/neighbour_search.hpp"
 
 #include <algorithm>
@@ -81,7 +81,6 @@ struct NeighbourSearch::Scratch {
   std::vector<std::size_t> cell;
   CellBuckets buckets;
   CellOrderedPositions pos;
-  std::vector<Index> count;
 };
 
 namespace {
@@ -98,11 +97,9 @@ class StencilWalk {
       : grid_(grid), buckets_(buckets), r_(r), pos_(pos), kinds_(kinds), r2_(r_list * r_list),
         cull2_(r2_ * (1 + 1e-10)) {}
 
-  /// Number of particles j != i with |r_i - r_j|^2 < r_list^2.
-  Index count(Index i, std::size_t cell_i) { return scan<false>(i, cell_i); }
-  /// The same particles; valid until the next call.
+  /// The particles j != i with |r_i - r_j|^2 < r_list^2; valid until the next call.
   std::span<const Index> collect(Index i, std::size_t cell_i) {
-    const Index n = scan<true>(i, cell_i);
+    const Index n = scan(i, cell_i);
     return {found_.data(), static_cast<std::size_t>(n)};
   }
 
@@ -112,9 +109,8 @@ class StencilWalk {
     double lo[3], hi[3];  // its extent [m] (unbounded on the outer side of the grid)
   };
 
-  // Branch-free inner loop: every candidate is written, the count advances only on a hit (the count
-  // pass vectorises). Stencil cells farther than r_list from particle i are skipped (~1/4 of them).
-  template <bool store>
+  // Branch-free inner loop: every candidate is written, the count advances only on a hit.
+  // Stencil cells farther than r_list from particle i are skipped (~1/4 of them).
   Index scan(Index i, std::size_t cell_i) {
     if (cell_i != cached_cell_) set_stencil(cell_i);
     const double p[3] = {r_.x[i], r_.y[i], r_.z[i]};
@@ -136,9 +132,9 @@ class StencilWalk {
       Index k = cell.begin;
 #if JETSPH_LIST_AVX512
       // 8 candidates per iteration: distance mask, then the hits' indices compressed into the row
-      // (register-form vpcompressd + plain store: the memory form is microcoded on Zen). count()
-      // and collect() send every candidate through the same path, so they agree on every hit;
-      // a pair within rounding of r_list lies beyond the support and adds nothing to any sum.
+      // (register-form vpcompressd + plain store: the memory form is microcoded on Zen). Its
+      // r² may round differently from the scalar loop's; a pair within rounding of r_list lies
+      // beyond the support and adds nothing to any sum.
       const __m512d px = _mm512_set1_pd(p[0]), py = _mm512_set1_pd(p[1]), pz = _mm512_set1_pd(p[2]),
                     r2 = _mm512_set1_pd(r2_);
       const __m256i self = _mm256_set1_epi32(i), wall = _mm256_set1_epi32(kWall);
@@ -161,8 +157,7 @@ class StencilWalk {
         const __m256i j = ldi(items);
         __mmask8 hit = live & _mm512_cmp_pd_mask(d2, r2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
         if (no_walls) hit &= _mm256_cmpneq_epi32_mask(ldi(kind), wall);
-        if constexpr (store)
-          _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + n), _mm256_maskz_compress_epi32(hit, j));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + n), _mm256_maskz_compress_epi32(hit, j));
         n += static_cast<Index>(__builtin_popcount(hit));
       };
       for (; k + 8 <= cell.end; k += 8) step(k, std::false_type{}, __mmask8(0xFF));
@@ -174,7 +169,7 @@ class StencilWalk {
       for (; k < cell.end; ++k) {
         const double dx = p[0] - x[k], dy = p[1] - y[k], dz = p[2] - z[k];
         const bool hit = (dx * dx + dy * dy + dz * dz < r2_) & (items[k] != i) & (!no_walls || kind[k] != kWall);
-        if constexpr (store) out[n] = items[k];
+        out[n] = items[k];
         n += hit;
       }
     }
@@ -364,55 +359,64 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   const std::int32_t* kinds = params_.no_wall_wall_pairs ? store.kind() : nullptr;
   pos.fill(buckets, r, kinds);
 
-  // Pass 1: row lengths.
+  // One walk per row, no separate count pass: each thread fills a chunk of row_chunk rows into its
+  // own buffer (sorting a row only if the walk did not already give ascending j, padding it with the
+  // dummy), then, in row order (omp ordered), sets the chunk's offsets and appends the chunk to the
+  // list. Only the ordered section touches neighbours_, so the list may grow there. The whole
+  // capacity is kept as the vector's size (entries past offsets_[n] are stale), so a rebuild that
+  // fits neither allocates nor zero-fills; growth extrapolates from the rows done, with 10 % slack
+  // (std::vector's doubling would leave up to half of the largest array of the run unused,
+  // perf/README.md "Memory").
   offsets_.resize(static_cast<std::size_t>(n) + 1);
   offsets_[0] = 0;
-  std::vector<Index>& count = scratch_->count;
-  count.resize(static_cast<std::size_t>(n));
-#pragma omp parallel
-  {
-    StencilWalk walk(grid, buckets, r, pos, list_radius(), kinds);
-#pragma omp for schedule(dynamic, row_chunk)
-    for (Index i = 0; i < n; ++i) count[i] = walk.count(i, cell[i]);
-  }
-  long long pairs = 0;
-  for (Index i = 0; i < n; ++i) {
-    pairs += count[i];
-    offsets_[i + 1] = offsets_[i] + (count[i] + lane - 1) / lane * lane;
-  }
-  if (offsets_[n] < 0 || static_cast<long long>(offsets_[n]) > std::numeric_limits<Index>::max())
-    throw std::overflow_error("neighbour list: more entries than the Index type can hold");
-
-  // Pass 2: fill, sort a row only if the walk did not already give ascending j, pad with the dummy.
-  // Growth with 10 % slack: std::vector's resize would double the capacity of the largest array
-  // of the run when the list grows by a few rows (perf/README.md "Memory").
-  const auto entries = static_cast<std::size_t>(offsets_[n]);
-  if (entries > neighbours_.capacity()) {
-    AlignedVector<Index> fresh;
-    fresh.reserve(entries + entries / 10);
-    neighbours_.swap(fresh);  // contents are rebuilt below: nothing to copy
-  }
-  neighbours_.resize(entries);
+  neighbours_.resize(neighbours_.capacity());
   const Index dummy = store.dummy();
   const std::int64_t* id = store.id();
   const bool by_id = params_.rows_by_id;
-#pragma omp parallel
+  const Index chunks = (n + row_chunk - 1) / row_chunk;
+  long long pairs = 0;
+  std::size_t used = 0;  // entries appended so far (ordered section only)
+#pragma omp parallel reduction(+ : pairs)
   {
     StencilWalk walk(grid, buckets, r, pos, list_radius(), kinds);
     std::vector<std::pair<std::int64_t, Index>> keyed;  // (id, j): ids loaded once per entry
-#pragma omp for schedule(dynamic, row_chunk)
-    for (Index i = 0; i < n; ++i) {
-      const std::span<const Index> found = walk.collect(i, cell[i]);
-      Index* row = neighbours_.data() + offsets_[i];
-      Index* out = row + found.size();
-      if (by_id) {  // by (id, index), ties (periodic images of one particle) by index
-        keyed.resize(found.size());
-        for (std::size_t q = 0; q < found.size(); ++q) keyed[q] = {id[found[q]], found[q]};
-        std::sort(keyed.begin(), keyed.end());
-        for (std::size_t q = 0; q < found.size(); ++q) row[q] = keyed[q].second;
-      } else if (std::copy(found.begin(), found.end(), row); !std::is_sorted(row, out))
-        std::sort(row, out);
-      std::fill(out, neighbours_.data() + offsets_[i + 1], dummy);
+    std::vector<Index> buf;
+    std::vector<Index> length(static_cast<std::size_t>(row_chunk));
+#pragma omp for schedule(dynamic, 1) ordered
+    for (Index c = 0; c < chunks; ++c) {
+      const Index i0 = c * row_chunk, i1 = std::min(n, i0 + row_chunk);
+      buf.clear();
+      for (Index i = i0; i < i1; ++i) {
+        const std::span<const Index> found = walk.collect(i, cell[i]);
+        pairs += static_cast<long long>(found.size());
+        const std::size_t at = buf.size(), padded = (found.size() + lane - 1) / lane * lane;
+        buf.resize(at + padded, dummy);
+        Index* row = buf.data() + at;
+        if (by_id) {  // by (id, index), ties (periodic images of one particle) by index
+          keyed.resize(found.size());
+          for (std::size_t q = 0; q < found.size(); ++q) keyed[q] = {id[found[q]], found[q]};
+          std::sort(keyed.begin(), keyed.end());
+          for (std::size_t q = 0; q < found.size(); ++q) row[q] = keyed[q].second;
+        } else if (std::copy(found.begin(), found.end(), row); !std::is_sorted(row, row + found.size())) {
+          std::sort(row, row + found.size());
+        }
+        length[static_cast<std::size_t>(i - i0)] = static_cast<Index>(padded);
+      }
+#pragma omp ordered
+      {
+        for (Index i = i0; i < i1; ++i) offsets_[i + 1] = offsets_[i] + length[static_cast<std::size_t>(i - i0)];
+        const std::size_t need = used + buf.size();
+        if (need > static_cast<std::size_t>(std::numeric_limits<Index>::max()))
+          throw std::overflow_error("neighbour list: more entries than the Index type can hold");
+        if (need > neighbours_.size()) {
+          const double all_rows = double(n) / double(i1);  // need scaled to every row, + 10 %
+          AlignedVector<Index> grown(static_cast<std::size_t>(double(need) * all_rows * 1.1) + 1);
+          std::copy(neighbours_.begin(), neighbours_.begin() + static_cast<std::ptrdiff_t>(used), grown.begin());
+          neighbours_.swap(grown);
+        }
+        std::copy(buf.begin(), buf.end(), neighbours_.begin() + static_cast<std::ptrdiff_t>(used));
+        used = need;
+      }
     }
   }
   stats_.pairs = pairs;
