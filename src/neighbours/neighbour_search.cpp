@@ -364,12 +364,21 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   // dummy), then, in row order (omp ordered), sets the chunk's offsets and appends the chunk to the
   // list. Only the ordered section touches neighbours_, so the list may grow there. The whole
   // capacity is kept as the vector's size (entries past offsets_[n] are stale), so a rebuild that
-  // fits neither allocates nor zero-fills; growth extrapolates from the rows done, with 10 % slack
-  // (std::vector's doubling would leave up to half of the largest array of the run unused,
-  // perf/README.md "Memory").
+  // fits neither allocates nor zero-fills. Size: the previous build's mean padded row length times
+  // this build's rows, + 10 % (std::vector's doubling would leave up to half of the largest array
+  // of the run unused, perf/README.md "Memory"), allocated after the old list is freed so that the
+  // list is never resident twice; only a row-length growth beyond that (and the first build)
+  // grows the list inside the walk, extrapolating from the rows done.
   offsets_.resize(static_cast<std::size_t>(n) + 1);
   offsets_[0] = 0;
   neighbours_.resize(neighbours_.capacity());
+  if (built_ && built_locals_ > 0) {
+    const double expect = double(stats_.padded) / double(built_locals_) * double(n);
+    if (expect > double(neighbours_.size())) {
+      AlignedVector<Index>().swap(neighbours_);
+      neighbours_.resize(static_cast<std::size_t>(expect * 1.1));
+    }
+  }
   const Index dummy = store.dummy();
   const std::int64_t* id = store.id();
   const bool by_id = params_.rows_by_id;
