@@ -12,8 +12,16 @@ struct TaitEos {
   double gamma = 7;    // polytropic exponent [-]
 
   double B() const { return rho0 * cs * cs / gamma; }  // [Pa]
-  /// E3: p = B [(ρ/ρ0)^γ − 1]
-  double pressure(double rho) const { return B() * (std::pow(rho / rho0, gamma) - 1.0); }
+  /// E3: p = B [(ρ/ρ0)^γ − 1]. The paper's γ = 7 by four multiplications (within 2 ulp of pow,
+  /// which cost 2 % of a jet step in libm).
+  double pressure(double rho) const {
+    const double x = rho / rho0;
+    if (gamma == 7) {
+      const double x3 = x * x * x;
+      return B() * (x3 * x3 * x - 1.0);
+    }
+    return B() * (std::pow(x, gamma) - 1.0);
+  }
   /// Inverse E3: ρ = ρ0 (1 + p/B)^{1/γ}, argument clamped to >= 1e-6 (E3, E29).
   double density(double p) const {
     return rho0 * std::pow(std::max(1.0 + p / B(), 1e-6), 1.0 / gamma);
