@@ -10,6 +10,9 @@
 /// reference: the SIMD path does the same useful work, its rsqrt + Newton flops and masked lanes
 /// are not counted as useful); AI = flops/bytes; rel_err = max|simd − ref| / max|ref| of the first
 /// output field against a reference run on the same input, checksum = Σ of that field.
+/// BM_colour_matrix is pass A as the free-surface step runs it, with the E10 kernel sum fused in
+/// (ColourMatrixStage::Out::wsum; such a step runs no density_sum); BM_density_sum is that sum
+/// alone, as a scene without a free surface (the dam break) runs it.
 /// BM_jet_step/{ref,simd}: whole KDK steps of the quick jet, particle-steps/s and each stage's
 /// share of the step from StageTimers (share_<stage>).
 #include <benchmark/benchmark.h>
@@ -182,7 +185,7 @@ void BM_colour_matrix(benchmark::State& state, Backend backend) {
   run_stage<kernels::ColourMatrixStage>(state, backend, list, pairs, st.size(), [&](Backend b, Real* out) {
     kernels::colour_matrix({r.x, r.y, r.z, st.m(), kind},
                            {out, s.a[0].data(), s.a[1].data(), s.a[2].data(), s.a[3].data(), s.a[4].data(),
-                            s.a[5].data(), s.i32.data()},
+                            s.a[5].data(), s.i32.data(), nullptr, s.a[6].data()},  // + E10 sum, as the step runs it
                            list, p, b);
   });
 }

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The jet end to end, shortened (label jet; issue 4): cases/jet/quick.toml with a jet region of
-10 D and a 2.5x stronger vibration (A0 = 110 µm) so that it breaks up within 0.5 ms, run through
+10 D and a 2.5x stronger vibration (A0 = 110 µm) so that it breaks up within 0.6 ms, run through
 `jetsph run` with the on-the-fly analysis. Asserts that
   1. the run finishes, with no NaN, and writes the HDF5 + XDMF series, the analysis tables and the
      summary (summary.json keys of the documented schema);
@@ -8,7 +8,10 @@
      component were counted (breakup.csv) and measured at the station (droplets.csv). At this
      resolution the detached drops are fragments of the starting jet's head and satellites; the
      column itself does not pinch off within 10 D yet (cases/jet/README.md): the test checks the
-     analysis machinery on the drops the run does make, not the droplet physics;
+     analysis machinery on the drops the run does make, not the droplet physics. Those few
+     fragments cross a station by chance: with the station at 8 D below the exit and 0.5 ms, a
+     round-off change (the γ = 7 EOS by multiplications) turned 1 crossing into 0; at 6 D and
+     0.6 ms, the runs before and after it measured 2 each (crossings at 0.50–0.58 ms);
   3. the analysis finds the drops the run made: the census of the final state in breakup.csv equals
      an independent one computed here from the final snapshot (scipy connected components with the
      same link length 1.5 dx, N_min = 20, nozzle component = the one reaching above z = 0);
@@ -37,10 +40,10 @@ binary = os.environ["JETSPH_BINARY"]
 scene = os.path.join(source, "cases", "jet", "quick.toml")
 dx, D, n_min = 1.5e-5, 1.5e-4, 20
 overrides = [
-    "run.end_time=5.0e-4", "run.output_interval=0.0",
+    "run.end_time=6.0e-4", "run.output_interval=0.0",
     "geometry.nozzle.jet_length=1.5e-3", "outlet.z_min=-1.5e-3", "domain.lo=[-6.3e-4,-6.3e-4,-1.56e-3]",
     "vibration.amplitude=1.1e-4",
-    "analysis.t_exclude=0.0", 'analysis.station="fixed"', "analysis.station_z=-1.2e-3",
+    "analysis.t_exclude=0.0", 'analysis.station="fixed"', "analysis.station_z=-0.9e-3",
 ]
 failures = []
 
@@ -75,7 +78,7 @@ with tempfile.TemporaryDirectory() as out:
 
     rows = list(csv.DictReader(open(os.path.join(out, "breakup.csv"))))
     t_b = summary["breakup"]["first_time_s"]
-    check(t_b is not None and 0 < t_b < 5.0e-4, f"the jet breaks up: t_b = {t_b}")
+    check(t_b is not None and 0 < t_b < 6.0e-4, f"the jet breaks up: t_b = {t_b}")
     max_drops = max(int(r["drops"]) for r in rows)
     check(max_drops >= 1, f"detached drops counted (max {max_drops} at one census)")
     measured = list(csv.DictReader(open(os.path.join(out, "droplets.csv"))))
