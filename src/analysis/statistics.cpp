@@ -112,6 +112,11 @@ double dominant_period(std::span<const double> y, double dt) {
   const std::size_t n = y.size();
   if (n < 8 || !(dt > 0)) return nan;
   const double m = mean(y);
+  // A series that varies by no more than rounding of its values (a constant L_b measured from
+  // float positions varies by ~1e-7 of itself) has no dominant period: its spectrum is noise.
+  double dev = 0;
+  for (const double v : y) dev = std::max(dev, std::abs(v - m));
+  if (!(dev > constant_tolerance * std::abs(m))) return nan;
   std::vector<double> w(n);  // windowed, mean-free samples
   for (std::size_t k = 0; k < n; ++k) {
     const double hann = 0.5 * (1 - std::cos(2 * std::numbers::pi * double(k) / double(n - 1)));
@@ -140,7 +145,7 @@ double dominant_period(std::span<const double> y, double dt) {
   std::size_t peak = 1;
   for (std::size_t j = 2; j <= j_max; ++j)
     if (mag[j] > mag[peak]) peak = j;
-  if (!(mag[peak] > 0)) return nan;  // constant series
+  if (!(mag[peak] > 0)) return nan;  // constant series (m = 0)
   // Parabola through the log magnitudes of the peak and its neighbours: vertex offset in bins.
   constexpr double floor = 1e-300;
   const double a = std::log(std::max(mag[peak - 1], floor));

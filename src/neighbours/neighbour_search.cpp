@@ -359,74 +359,82 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   const std::int32_t* kinds = params_.no_wall_wall_pairs ? store.kind() : nullptr;
   pos.fill(buckets, r, kinds);
 
-  // One walk per row, no separate count pass: each thread fills a chunk of row_chunk rows into its
-  // own buffer (sorting a row only if the walk did not already give ascending j, padding it with the
+  // One walk per row, no count pass: each thread fills a chunk of row_chunk rows into its own
+  // buffer (sorting a row only if the walk did not already give ascending j, padding it with the
   // dummy), then, in row order (omp ordered), sets the chunk's offsets and appends the chunk to the
-  // list. Only the ordered section touches neighbours_, so the list may grow there. The whole
-  // capacity is kept as the vector's size (entries past offsets_[n] are stale), so a rebuild that
-  // fits neither allocates nor zero-fills. Size: the previous build's mean padded row length times
-  // this build's rows, + 10 % (std::vector's doubling would leave up to half of the largest array
-  // of the run unused, perf/README.md "Memory"), allocated after the old list is freed so that the
-  // list is never resident twice; only a row-length growth beyond that (and the first build)
-  // grows the list inside the walk, extrapolating from the rows done.
+  // list. The list's whole capacity is kept as the vector's size (entries past offsets_[n] are
+  // stale), so a build that fits neither allocates nor zero-fills. Before the walk the list is
+  // sized for the previous build's mean padded row length times this build's rows, + 10 %
+  // (std::vector's doubling would leave up to half of the largest array of the run unused,
+  // perf/README.md "Memory"); the old list is freed first, so the list is never resident twice.
+  // A build that still does not fit (the first, or rows that grew by more than the slack) goes on
+  // to count the rest, and is walked again into a list of the counted size.
   offsets_.resize(static_cast<std::size_t>(n) + 1);
   offsets_[0] = 0;
+  auto reallocate = [&](double entries) {
+    UninitAlignedVector<Index>().swap(neighbours_);
+    neighbours_.resize(static_cast<std::size_t>(entries * 1.1) + 1);
+  };
   neighbours_.resize(neighbours_.capacity());
   if (built_ && built_locals_ > 0) {
     const double expect = double(stats_.padded) / double(built_locals_) * double(n);
-    if (expect > double(neighbours_.size())) {
-      AlignedVector<Index>().swap(neighbours_);
-      neighbours_.resize(static_cast<std::size_t>(expect * 1.1));
-    }
+    if (expect > double(neighbours_.size())) reallocate(expect);
   }
   const Index dummy = store.dummy();
   const std::int64_t* id = store.id();
   const bool by_id = params_.rows_by_id;
   const Index chunks = (n + row_chunk - 1) / row_chunk;
   long long pairs = 0;
-  std::size_t used = 0;  // entries appended so far (ordered section only)
+  // Returns the number of entries; they are in the list if it is <= neighbours_.size().
+  auto walk_rows = [&]() {
+    std::size_t used = 0;  // entries of the chunks so far (ordered section only)
+    pairs = 0;
 #pragma omp parallel reduction(+ : pairs)
-  {
-    StencilWalk walk(grid, buckets, r, pos, list_radius(), kinds);
-    std::vector<std::pair<std::int64_t, Index>> keyed;  // (id, j): ids loaded once per entry
-    std::vector<Index> buf;
-    std::vector<Index> length(static_cast<std::size_t>(row_chunk));
+    {
+      StencilWalk walk(grid, buckets, r, pos, list_radius(), kinds);
+      std::vector<std::pair<std::int64_t, Index>> keyed;  // (id, j): ids loaded once per entry
+      std::vector<Index> buf;
+      std::vector<Index> length(static_cast<std::size_t>(row_chunk));
 #pragma omp for schedule(dynamic, 1) ordered
-    for (Index c = 0; c < chunks; ++c) {
-      const Index i0 = c * row_chunk, i1 = std::min(n, i0 + row_chunk);
-      buf.clear();
-      for (Index i = i0; i < i1; ++i) {
-        const std::span<const Index> found = walk.collect(i, cell[i]);
-        pairs += static_cast<long long>(found.size());
-        const std::size_t at = buf.size(), padded = (found.size() + lane - 1) / lane * lane;
-        buf.resize(at + padded, dummy);
-        Index* row = buf.data() + at;
-        if (by_id) {  // by (id, index), ties (periodic images of one particle) by index
-          keyed.resize(found.size());
-          for (std::size_t q = 0; q < found.size(); ++q) keyed[q] = {id[found[q]], found[q]};
-          std::sort(keyed.begin(), keyed.end());
-          for (std::size_t q = 0; q < found.size(); ++q) row[q] = keyed[q].second;
-        } else if (std::copy(found.begin(), found.end(), row); !std::is_sorted(row, row + found.size())) {
-          std::sort(row, row + found.size());
+      for (Index c = 0; c < chunks; ++c) {
+        const Index i0 = c * row_chunk, i1 = std::min(n, i0 + row_chunk);
+        buf.clear();
+        for (Index i = i0; i < i1; ++i) {
+          const std::span<const Index> found = walk.collect(i, cell[i]);
+          pairs += static_cast<long long>(found.size());
+          const std::size_t at = buf.size(), padded = (found.size() + lane - 1) / lane * lane;
+          buf.resize(at + padded, dummy);
+          Index* row = buf.data() + at;
+          if (by_id) {  // by (id, index), ties (periodic images of one particle) by index
+            keyed.resize(found.size());
+            for (std::size_t q = 0; q < found.size(); ++q) keyed[q] = {id[found[q]], found[q]};
+            std::sort(keyed.begin(), keyed.end());
+            for (std::size_t q = 0; q < found.size(); ++q) row[q] = keyed[q].second;
+          } else if (std::copy(found.begin(), found.end(), row); !std::is_sorted(row, row + found.size())) {
+            std::sort(row, row + found.size());
+          }
+          length[static_cast<std::size_t>(i - i0)] = static_cast<Index>(padded);
         }
-        length[static_cast<std::size_t>(i - i0)] = static_cast<Index>(padded);
-      }
 #pragma omp ordered
-      {
-        for (Index i = i0; i < i1; ++i) offsets_[i + 1] = offsets_[i] + length[static_cast<std::size_t>(i - i0)];
-        const std::size_t need = used + buf.size();
-        if (need > static_cast<std::size_t>(std::numeric_limits<Index>::max()))
-          throw std::overflow_error("neighbour list: more entries than the Index type can hold");
-        if (need > neighbours_.size()) {
-          const double all_rows = double(n) / double(i1);  // need scaled to every row, + 10 %
-          AlignedVector<Index> grown(static_cast<std::size_t>(double(need) * all_rows * 1.1) + 1);
-          std::copy(neighbours_.begin(), neighbours_.begin() + static_cast<std::ptrdiff_t>(used), grown.begin());
-          neighbours_.swap(grown);
+        {
+          const std::size_t end = used + buf.size();
+          if (end <= neighbours_.size()) {
+            for (Index i = i0; i < i1; ++i) offsets_[i + 1] = offsets_[i] + length[static_cast<std::size_t>(i - i0)];
+            std::copy(buf.begin(), buf.end(), neighbours_.begin() + static_cast<std::ptrdiff_t>(used));
+          }
+          used = end;
         }
-        std::copy(buf.begin(), buf.end(), neighbours_.begin() + static_cast<std::ptrdiff_t>(used));
-        used = need;
       }
     }
+    return used;
+  };
+  const std::size_t entries = walk_rows();
+  if (entries > static_cast<std::size_t>(std::numeric_limits<Index>::max()))
+    throw std::overflow_error("neighbour list: more entries than the Index type can hold");
+  if (entries > neighbours_.size()) {
+    reallocate(double(entries));
+    walk_rows();
+    ++stats_.second_walks;
   }
   stats_.pairs = pairs;
   stats_.padded = offsets_[n];

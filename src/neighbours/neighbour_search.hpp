@@ -78,6 +78,9 @@ struct Stats {
   long long pairs = 0;        // listed pairs without padding, last build
   long long padded = 0;       // entries including padding, last build
   double mean_neighbours = 0; // pairs / local particles, last build
+  /// Builds whose rows did not fit the list sized from the previous build (the first build, or
+  /// rows longer by more than the 10 % slack) and were walked a second time.
+  long long second_walks = 0;
 };
 
 class NeighbourSearch {
@@ -149,7 +152,8 @@ class NeighbourSearch {
   Index n_remote_ = 0;
   std::vector<Index> ghost_src_;
   std::vector<std::array<Real, 3>> ghost_shift_;
-  AlignedVector<Index> offsets_, neighbours_;
+  AlignedVector<Index> offsets_;
+  UninitAlignedVector<Index> neighbours_;  // capacity = size; pages touched only where written
   bool built_ = false;
   std::array<double, 3> frame_shift_{0, 0, 0};  // c of needs_rebuild [m], 0 after each build
   struct Scratch;  // rebuild arrays kept between rebuilds (neighbour_search.cpp)

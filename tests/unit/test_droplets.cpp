@@ -581,6 +581,16 @@ TEST(DropletStatistics, DominantPeriodOfANoisySinusoid) {
           << periods << " periods, " << per_period << " samples per period";
     }
   EXPECT_TRUE(std::isnan(stats::dominant_period(std::vector<double>(100, 1.0), 1.0)));
+  // A constant measured in float (rounding noise of ~1e-7 relative) has no period either; a real
+  // oscillation of 1e-4 relative has one.
+  std::vector<double> flat(200), small(200);
+  std::uniform_real_distribution<double> round_off(-1.2e-7, 1.2e-7);
+  for (std::size_t k = 0; k < flat.size(); ++k) {
+    flat[k] = 3.0e-3 * (1 + round_off(rng));
+    small[k] = 3.0e-3 * (1 + 1e-4 * std::sin(2 * std::numbers::pi * double(k) / 20.0));
+  }
+  EXPECT_TRUE(std::isnan(stats::dominant_period(flat, 1.0)));
+  EXPECT_NEAR(stats::dominant_period(small, 1.0), 20.0, 0.2);
 }
 
 }  // namespace

@@ -251,6 +251,32 @@ TEST(NeighbourSearch, UniformRandom) {
   check_case(uniform(3000, {0, 0, 0}, {1, 1, 1}, 1), params_for(0.13, 0.017), open_box());
 }
 
+// One walk per build: the list is sized from the previous build's mean row length (+ 10 %); the
+// first build, and one whose rows grew beyond the slack, are walked a second time.
+TEST(NeighbourSearch, ListSizedFromThePreviousBuild) {
+  NeighbourSearch ns(params_for(0.13, 0.017, 8), open_box());
+  std::vector<Point> points = uniform(3000, {0, 0, 0}, {1, 1, 1}, 11);
+  auto build = [&]() {  // a fresh store of `points` each time; the search keeps its list
+    ParticleStore st = all_fields_store();
+    fill(st, points);
+    ns.rebuild(st);
+    expect_list_matches(st, ns, points);
+  };
+  build();
+  EXPECT_EQ(ns.stats().second_walks, 1);  // nothing to size the first list from
+  build();                                 // the same particles: fits
+  EXPECT_EQ(ns.stats().second_walks, 1);
+  for (auto& q : points)  // compressed by 0.7 per axis: rows ~2.9x longer, beyond the slack
+    for (double& c : q) c = 0.15 + 0.7 * c;
+  build();
+  EXPECT_EQ(ns.stats().second_walks, 2);
+  for (auto& q : points)  // expanded back: the shorter rows fit the larger list
+    for (double& c : q) c = (c - 0.15) / 0.7;
+  build();
+  EXPECT_EQ(ns.stats().second_walks, 2);
+  EXPECT_EQ(ns.stats().builds, 4);
+}
+
 TEST(NeighbourSearch, PerturbedLattice) {
   const double dx = 1.0 / 14;
   check_case(lattice(14, dx, 0.2 * dx, 2), params_for(2 * dx, 0.2 * dx), open_box());
