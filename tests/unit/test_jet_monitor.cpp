@@ -240,10 +240,14 @@ TEST(JetMonitor, SummaryOfTheConstructedHistory) {
   // JSON: the documented keys with their values, NaN as null.
   const std::string j = to_json(s);
   for (const char* key : {"\"main_count\": 2", "\"satellite_count\": 1", "\"mean_diameter_um\": ", "\"ci95_um\": ",
-                          "\"diameter_rel_error_pct\": ", "\"length_over_D\": 2", "\"period_s\": null",
+                          "\"diameter_rel_error_pct\": ", "\"period_s\": null",
                           "\"first_time_s\": 1e-06", "\"wall_s\": 2", "\"particle_steps_per_s\": 500000",
                           "\"schema\": \"jetsph-summary/1\""})
     EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
+  // L_b/D = 2 from positions stored in Real (float: 1.999999908).
+  const std::size_t at = j.find("\"length_over_D\": ");
+  ASSERT_NE(at, std::string::npos) << j;
+  EXPECT_NEAR(std::stod(j.substr(at + 17)), 2.0, test::widen(1e-12, 1e-6)) << j;
   const std::string md = to_markdown(s);
   EXPECT_NE(md.find("main drops, satellites"), std::string::npos);
   // A run without analysis has the run section only.
