@@ -12,8 +12,8 @@ struct TaitEos {
   double gamma = 7;    // polytropic exponent [-]
 
   double B() const { return rho0 * cs * cs / gamma; }  // [Pa]
-  /// E3: p = B [(ρ/ρ0)^γ − 1]. The paper's γ = 7 by four multiplications (within 2 ulp of pow,
-  /// which cost 2 % of a jet step in libm).
+  /// E3: p = B [(ρ/ρ0)^γ − 1]. The paper's γ = 7 by x³·x³·x, four roundings (within 4 ulp of
+  /// pow, tests/unit/test_eos.cpp), where libm's pow cost 2 % of a jet step.
   double pressure(double rho) const {
     const double x = rho / rho0;
     if (gamma == 7) {
