@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "bench/fixtures.hpp"
+#include "analysis/jet_monitor.hpp"
 #include "integrator/simulation.hpp"
 #include "kernels/density/density_sum.hpp"
 #include "kernels/momentum/momentum.hpp"
@@ -47,6 +48,7 @@ struct Jet {
   explicit Jet(const std::string& kernels)
       : scene(scene::Scene::from_file(jet_scene(), {"run.kernels=\"" + kernels + "\""})) {
     sim = std::make_unique<integrator::Simulation>(scene);
+    analysis::read_jet_analysis(scene, *sim);  // quick.toml's [analysis] (not run here), or finish() rejects it
     scene.finish();
     sim->compute_forces();
   }
