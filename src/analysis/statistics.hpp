@@ -37,7 +37,8 @@ double relative_error(double a, double ref);
 /// parabola through the logarithms of its magnitude and its two neighbours (for a Hann-windowed
 /// sinusoid the log-parabola is accurate to a few hundredths of a bin). Returns n·dt / k_peak.
 /// NaN for n < 8 or a constant series: one within constant_tolerance of its mean relative to the
-/// mean (a constant quantity measured from float positions varies at ~1e-7). Cost O(n²) (direct DFT); fine for the ~10⁴ samples of L_b.
+/// mean (a constant quantity measured from float positions varies at ~1e-7). Cost O(n²) (direct
+/// DFT); fine for the ~10⁴ samples of L_b.
 /// Resolution: one bin is a 1/(periods in the record) relative change of the period, so ask for
 /// 10+ periods to get ~1 %.
 inline constexpr double constant_tolerance = 1e-5;
