@@ -145,7 +145,7 @@ double dominant_period(std::span<const double> y, double dt) {
   std::size_t peak = 1;
   for (std::size_t j = 2; j <= j_max; ++j)
     if (mag[j] > mag[peak]) peak = j;
-  if (!(mag[peak] > 0)) return nan;  // constant series (m = 0)
+  if (!(mag[peak] > 0)) return nan;  // variation only where the window is 0
   // Parabola through the log magnitudes of the peak and its neighbours: vertex offset in bins.
   constexpr double floor = 1e-300;
   const double a = std::log(std::max(mag[peak - 1], floor));
