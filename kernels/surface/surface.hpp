@@ -25,6 +25,7 @@
 ///   and their colour is taken as 1 in E20 whatever the colour array holds for them. They are never
 ///   flagged and are not in the sets B and F.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <string_view>
 
@@ -74,10 +75,12 @@ struct ColourMatrixStage {
   };
   struct Out {
     Real* colour;   // c_i (E17) [-]
-    /// L_i⁻¹ (E18), symmetric: components xx xy xz yy yz zz [-]
+    /// L_i⁻¹ (E18), symmetric: components xx xy xz yy yz zz [-]. All six null: E18 is skipped
+    /// (the flag and the colour need no matrix): what the free surface does when no effect reads
+    /// the normals or the curvature (planar C_i without surface tension, e.g. the dam break).
     Real *Linv_xx, *Linv_xy, *Linv_xz, *Linv_yy, *Linv_yz, *Linv_zz;
     std::int32_t* surface;  // E19 flag: 1 = free-surface particle
-    Real* det_L = nullptr;  // optional (may be null): det of the uninverted L_i (diagnostics, tests)
+    Real* det_L = nullptr;  // optional (may be null; written only with L⁻¹): det of the uninverted L_i (diagnostics, tests)
     /// Optional (may be null): the kernel sum of E10, wsum_i = Σ_j W_ij with self, exactly as
     /// DensitySumStage computes it (0 on non-fluid rows). Pass A and the density sum read the same
     /// neighbours and none of each other's values, so the free surface fuses them into one walk
@@ -87,6 +90,17 @@ struct ColourMatrixStage {
   /// |simd − ref| <= tol · max|ref| per field (Real = double); L⁻¹ amplifies by up to 1/det_min.
   static constexpr double tol = 1e-10;
 };
+/// Values of a wall or buffer row (surface.hpp conventions), shared by the reference and the SIMD version.
+inline void store_neutral_row(const ColourMatrixStage::Out& out, Index i) {
+  out.colour[i] = 1;
+  if (out.Linv_xx) {
+    out.Linv_xx[i] = 1; out.Linv_xy[i] = 0; out.Linv_xz[i] = 0;
+    out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
+    if (out.det_L) out.det_L[i] = 1;
+  }
+  out.surface[i] = 0;
+  if (out.wsum) out.wsum[i] = 0;
+}
 /// E18's per-row epilogue, shared by the reference and the SIMD version: L_i⁻¹ by cofactors in
 /// double, or I when det L < det_min or the row has fewer than min_neighbours real neighbours;
 /// writes Linv (and det_L if requested) of row i.
@@ -149,11 +163,13 @@ struct ColourGradientStage {
     const Real *__restrict x, *__restrict y, *__restrict z;  // positions [m]
     const Real* __restrict m;                                // masses [kg]
     const std::int32_t* __restrict kind;                     // 0 fluid, 1 wall, 2 buffer
-    const Real* __restrict colour;                           // pass A
-    const Real *__restrict Linv_xx, *__restrict Linv_xy, *__restrict Linv_xz,  // pass A
-        *__restrict Linv_yy, *__restrict Linv_yz, *__restrict Linv_zz;
+    const Real* __restrict colour;                           // pass A (not read for E16 only)
+    const Real *__restrict Linv_xx, *__restrict Linv_xy, *__restrict Linv_xz,  // pass A (not read
+        *__restrict Linv_yy, *__restrict Linv_yz, *__restrict Linv_zz;          // for E16 only)
     const std::int32_t* __restrict surface;                  // pass A flag
   };
+  /// g, δ and n̂ are all given or all null: null = E16 only (the nearest surface particle of the
+  /// planar C_i, no colour gradient), and In::colour and In::Linv_* may then be null too.
   struct Out {
     Real *gx, *gy, *gz;              // E20 colour gradient [m^-1]
     Real* delta;                     // E21 δ = Λ|g| [m^-1]
@@ -164,6 +180,22 @@ struct ColourGradientStage {
   /// n̂ normalisation amplifies rounding where |n| is small.
   static constexpr double tol = 1e-10;
 };
+/// E16's per-row stores (s < 0: none within R_c), shared by the reference and the SIMD version.
+inline void store_nearest(const ColourGradientStage::Out& out, Index i, Index s, double s_r2, double delta_off,
+                          double d_none) {
+  out.d_surf[i] = s >= 0 ? Real(std::sqrt(s_r2) + delta_off) : Real(d_none);  // E16 (D9 offset)
+  out.nearest[i] = s;
+}
+/// Values of a wall or buffer row (surface.hpp conventions), shared by the reference and the SIMD version.
+inline void store_neutral_row(const ColourGradientStage::Out& out, Index i, Real d_none) {
+  if (out.gx) {
+    out.gx[i] = 0; out.gy[i] = 0; out.gz[i] = 0;
+    out.delta[i] = 0;
+    out.n_hat_x[i] = 0; out.n_hat_y[i] = 0; out.n_hat_z[i] = 0;
+  }
+  out.d_surf[i] = d_none;
+  out.nearest[i] = -1;
+}
 /// The E16 tie rule of the reference and the SIMD version: j before s by position (x, then y,
 /// then z); s < 0 (none yet) comes last. It depends neither on the particle order nor on the rank layout.
 inline bool surface_position_before(const ColourGradientStage::In& in, Index j, Index s) {

@@ -60,12 +60,7 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
 #pragma omp parallel for schedule(static, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != kind_fluid) {  // wall / buffer rows: neutral (§4: they count as liquid)
-      out.colour[i] = 1;
-      out.Linv_xx[i] = 1; out.Linv_xy[i] = 0; out.Linv_xz[i] = 0;
-      out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
-      out.surface[i] = 0;
-      if (out.det_L) out.det_L[i] = 1;
-      if (out.wsum) out.wsum[i] = 0;
+      store_neutral_row(out, i);
       continue;
     }
     const double xi = in.x[i], yi = in.y[i], zi = in.z[i];
@@ -98,7 +93,7 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
       if (in.m[j] > 0) ++n_real;
     }
     // E18: inverse by cofactors in double; identity if (nearly) singular or too few neighbours.
-    store_correction_inverse(out, i, lxx, lxy, lxz, lyy, lyz, lzz, n_real, prm);
+    if (out.Linv_xx) store_correction_inverse(out, i, lxx, lxy, lxz, lyy, lyz, lzz, n_real, prm);
     out.colour[i] = Real(c);
     if (out.wsum) out.wsum[i] = Real(wsum);
 
@@ -139,19 +134,16 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
   const double inv_rho0 = 1.0 / prm.rho0;
   const double delta_off = prm.delta_off_dx * prm.dx;
   const double d_none = surface_distance_none_in_rc * rc;
+  const bool geometry = out.gx != nullptr;  // else E16 only (ColourGradientStage::Out)
 
 #pragma omp parallel for schedule(static, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != kind_fluid) {
-      out.gx[i] = 0; out.gy[i] = 0; out.gz[i] = 0;
-      out.delta[i] = 0;
-      out.n_hat_x[i] = 0; out.n_hat_y[i] = 0; out.n_hat_z[i] = 0;
-      out.d_surf[i] = Real(d_none);
-      out.nearest[i] = -1;
+      store_neutral_row(out, i, Real(d_none));
       continue;
     }
     const double xi = in.x[i], yi = in.y[i], zi = in.z[i];
-    const double ci = in.colour[i];
+    const double ci = geometry ? double(in.colour[i]) : 0.0;
     double gx = 0, gy = 0, gz = 0;
     double lx = 0, ly = 0, lz = 0;  // D5 literal: Σ V⁰ (1/c_i + 1/c_j) ∇W_ij (L⁻¹ applied after)
     // E16: nearest flagged surface particle; i itself at distance 0 when flagged.
@@ -166,7 +158,7 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
         s = j;  // ties broken by position: independent of the row, the particle order and the rank layout
         s_r2 = p.r2;
       }
-      if (p.r2 == 0) continue;
+      if (!geometry || p.r2 == 0) continue;
       const double r = std::sqrt(p.r2);                 // [1]
       const double v0 = double(in.m[j]) * inv_rho0;     // [1]
       const double cj = fluid_j ? double(in.colour[j]) : 1.0;  // §4: walls/buffer c⁰ = 1
@@ -179,6 +171,8 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
         lx += sl * p.dx; ly += sl * p.dy; lz += sl * p.dz;
       }
     }
+    store_nearest(out, i, s, s_r2, delta_off, d_none);
+    if (!geometry) continue;
     const Sym Li = load_linv(in, i);
     double nx, ny, nz;
     if (prm.literal_normal) {
@@ -196,12 +190,6 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
     } else {
       out.n_hat_x[i] = 0; out.n_hat_y[i] = 0; out.n_hat_z[i] = 0;
     }
-    if (s >= 0) {
-      out.d_surf[i] = Real(std::sqrt(s_r2) + delta_off);  // E16 (D9 offset)
-    } else {
-      out.d_surf[i] = Real(d_none);
-    }
-    out.nearest[i] = s;
   }
 }
 

@@ -20,7 +20,8 @@ constexpr std::int32_t kind_fluid = static_cast<std::int32_t>(Kind::fluid);
 // j-record (x, y, z, V⁰ = m/ρ0).
 RecordBuffer rec_a;
 
-template <KernelKind K, bool Cover>
+/// Matrix: E18 too (Out::Linv given); else the colour, the kernel sum and the flag only.
+template <KernelKind K, bool Cover, bool Matrix>
 void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out,
                        const PairListView& list, const ColourMatrixStage::Params& prm) {
   constexpr int stride = 4;
@@ -42,12 +43,7 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
 #pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != kind_fluid) {  // wall / buffer rows: neutral (§4: they count as liquid)
-      out.colour[i] = 1;
-      out.Linv_xx[i] = 1; out.Linv_xy[i] = 0; out.Linv_xz[i] = 0;
-      out.Linv_yy[i] = 1; out.Linv_yz[i] = 0; out.Linv_zz[i] = 1;
-      out.surface[i] = 0;
-      if (out.det_L) out.det_L[i] = 1;
-      if (out.wsum) out.wsum[i] = 0;
+      store_neutral_row(out, i);
       continue;
     }
     const double xi = in.x[i], yi = in.y[i], zi = in.z[i];
@@ -67,22 +63,23 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
       c += xsimd::select(in_rc, v0 * w, zero);                              // E17
       ws += xsimd::select(in_rc, w, zero);                                  // E10 (Out::wsum)
       const BB nz = in_rc & (r2 > zero);
-      const B f = xsimd::select(nz, v0 * ker.dW(r) * rinv, zero);           // V⁰ W′/r
-      const B fx = f * dx, fy = f * dy, fz = f * dz;
-      lxx -= fx * dx; lxy -= fx * dy; lxz -= fx * dz;                       // E18
-      lyy -= fy * dy; lyz -= fy * dz; lzz -= fz * dz;
+      if constexpr (Matrix) {
+        const B f = xsimd::select(nz, v0 * ker.dW(r) * rinv, zero);         // V⁰ W′/r
+        const B fx = f * dx, fy = f * dy, fz = f * dz;
+        lxx -= fx * dx; lxy -= fx * dy; lxz -= fx * dz;                     // E18
+        lyy -= fy * dy; lyz -= fy * dz; lzz -= fz * dz;
+        nr += xsimd::select(in_rc & (v0 > zero), one, zero);
+      }
       if constexpr (Cover) {
         const B e = xsimd::select(nz, rinv, zero);                          // E19 b_i = Σ e_ij
         bx += dx * e; by += dy * e; bz += dz * e;
       }
-      nr += xsimd::select(in_rc & (v0 > zero), one, zero);
     }
     const double cs = double(in.m[i]) * inv_rho0 * w0 + double(hsum(c));
-    const double Lxx = hsum(lxx), Lxy = hsum(lxy), Lxz = hsum(lxz), Lyy = hsum(lyy), Lyz = hsum(lyz),
-                 Lzz = hsum(lzz);
-    const int n_real = int(hsum(nr));
-    // E18 as in colour_matrix_ref.
-    store_correction_inverse(out, i, Lxx, Lxy, Lxz, Lyy, Lyz, Lzz, n_real, prm);
+    if constexpr (Matrix) {  // E18 as in colour_matrix_ref
+      store_correction_inverse(out, i, hsum(lxx), hsum(lxy), hsum(lxz), hsum(lyy), hsum(lyz), hsum(lzz),
+                               int(hsum(nr)), prm);
+    }
     out.colour[i] = Real(cs);
     if (out.wsum) out.wsum[i] = Real(w_self + hsum(ws));  // density_sum_simd's expression
     // E19 surface flag.
@@ -116,7 +113,87 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
 // ---------------------------------------------------------------- pass B: E20, E21, E22, E16
 // j-record (x, y, z, V⁰) (c_j, surface_j, j, 1/c_j): c_j = 1 for wall / buffer (§4), surface_j =
 // 1 for a flagged fluid particle, j as a Real (exact below 2^24 in float) for the E16 tie-break.
+// E16 alone (no Out::gx): (x, y, z, j for a flagged fluid particle, else −1).
 RecordBuffer rec_b;
+
+/// E16 per lane: the nearest flagged j so far, ties broken by position (x, then y, then z) as in
+/// the reference, so the choice depends neither on the particle order nor on the rank layout.
+struct NearestLanes {
+  B r2, j, x, y, z;
+  explicit NearestLanes(Index n_index)
+      : r2(std::numeric_limits<Real>::infinity()), j(Real(n_index)), x(Real(0)), y(Real(0)), z(Real(0)) {}
+  /// `near`: lanes holding a flagged j within R_c. Most registers of a row hold none (the surface
+  /// is a thin layer), so the tie-break and the five selects run only when one lane has one;
+  /// skipping them changes nothing (every select would keep).
+  void update(BB near, B r2j, B jr, B xj, B yj, B zj) {
+    near = near & (r2j <= r2);
+    if (!xsimd::any(near)) return;
+    const BB before = (xj < x) | ((xj == x) & ((yj < y) | ((yj == y) & (zj < z))));
+    const BB cand = near & ((r2j < r2) | before);
+    r2 = xsimd::select(cand, r2j, r2);
+    j = xsimd::select(cand, jr, j);
+    x = xsimd::select(cand, xj, x);
+    y = xsimd::select(cand, yj, y);
+    z = xsimd::select(cand, zj, z);
+  }
+  /// Reduction over the lanes with the reference's rule, i itself first when flagged; stores d_i
+  /// and s(i).
+  void store(const ColourGradientStage::In& in, const ColourGradientStage::Out& out, Index i, double delta_off,
+             double d_none) const {
+    Index s = in.surface[i] ? i : Index(-1);
+    double s_r2 = in.surface[i] ? 0.0 : std::numeric_limits<double>::infinity();
+    const Lanes lr2(r2), lj(j);
+    for (int l = 0; l < W; ++l) {
+      const Index jl = Index(lj.v[l]);
+      const double r2l = lr2.v[l];
+      if (r2l < s_r2 ||
+          (r2l == s_r2 && r2l != std::numeric_limits<double>::infinity() && surface_position_before(in, jl, s))) {
+        s = jl;
+        s_r2 = r2l;
+      }
+    }
+    store_nearest(out, i, s, s_r2, delta_off, d_none);
+  }
+};
+
+/// E16 only: the nearest flagged surface particle of every fluid row (planar C_i needs no more).
+void nearest_surface_run(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
+                         const PairListView& list, const ColourGradientStage::Params& prm) {
+  constexpr int stride = 4;
+  const Index n_index = index_count(list);
+  if (double(n_index) > std::ldexp(1.0, std::numeric_limits<Real>::digits))
+    throw std::invalid_argument("colour_gradient (SIMD): particle indices not exact in Real");
+  Real* rec = rec_b.get(n_index, stride);
+#pragma omp parallel for schedule(static)
+  for (Index j = 0; j < n_index; ++j) {
+    Real* r = rec + std::size_t(j) * stride;
+    r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j];
+    r[3] = (in.kind[j] == kind_fluid && in.surface[j]) ? Real(j) : Real(-1);
+  }
+  const double rc = support_in_h * prm.h;
+  const B rc2(Real(rc * rc)), zero(Real(0));
+  const double delta_off = prm.delta_off_dx * prm.dx;
+  const double d_none = surface_distance_none_in_rc * rc;
+
+#pragma omp parallel for schedule(dynamic, row_chunk)
+  for (Index i = 0; i < list.n_rows; ++i) {
+    if (in.kind[i] != kind_fluid) {
+      store_neutral_row(out, i, Real(d_none));
+      continue;
+    }
+    const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]);
+    NearestLanes best(n_index);
+    const Index* idx = list.neighbours;
+    for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      B xj, yj, zj, jr;
+      load4(rec, stride, idx + k, 0, xj, yj, zj, jr);
+      const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
+      const B r2 = dx * dx + dy * dy + dz * dz;
+      best.update((r2 < rc2) & (jr >= zero), r2, jr, xj, yj, zj);
+    }
+    best.store(in, out, i, delta_off, d_none);
+  }
+}
 
 template <KernelKind K, bool Literal>
 void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
@@ -139,27 +216,19 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
   const BKernel<K> ker(prm.h);
   const double rc = support_in_h * prm.h;
   const B rc2(Real(rc * rc)), zero(Real(0));
-  const B inf(std::numeric_limits<Real>::infinity());
-  const B no_index = B(Real(n_index));
   const double delta_off = prm.delta_off_dx * prm.dx;
   const double d_none = surface_distance_none_in_rc * rc;
 
 #pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
     if (in.kind[i] != kind_fluid) {
-      out.gx[i] = 0; out.gy[i] = 0; out.gz[i] = 0;
-      out.delta[i] = 0;
-      out.n_hat_x[i] = 0; out.n_hat_y[i] = 0; out.n_hat_z[i] = 0;
-      out.d_surf[i] = Real(d_none);
-      out.nearest[i] = -1;
+      store_neutral_row(out, i, Real(d_none));
       continue;
     }
     const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]), ci(in.colour[i]);
     const B inv_ci(Literal ? Real(1) / in.colour[i] : Real(0));
     B gx = zero, gy = zero, gz = zero, lx = zero, ly = zero, lz = zero;
-    // E16 per lane: nearest flagged j, ties broken by position (x, then y, then z) as in the
-    // reference, so the choice depends neither on the particle order nor on the rank layout.
-    B best_r2 = inf, best_j = no_index, best_x = zero, best_y = zero, best_z = zero;
+    NearestLanes best(n_index);
     const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
       B xj, yj, zj, v0, cj, sj, jr, inv_cj;
@@ -168,19 +237,7 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB in_rc = r2 < rc2;
-      // E16 candidates: flagged j within R_c no farther than the lane's best. Most registers of
-      // a row hold none (the surface is a thin layer), so the tie-break and the five selects run
-      // only when one lane has one; skipping them changes nothing (every select would keep).
-      const BB near = in_rc & (sj > zero) & (r2 <= best_r2);
-      if (xsimd::any(near)) {
-        const BB before = (xj < best_x) | ((xj == best_x) & ((yj < best_y) | ((yj == best_y) & (zj < best_z))));
-        const BB cand = near & ((r2 < best_r2) | before);
-        best_r2 = xsimd::select(cand, r2, best_r2);
-        best_j = xsimd::select(cand, jr, best_j);
-        best_x = xsimd::select(cand, xj, best_x);
-        best_y = xsimd::select(cand, yj, best_y);
-        best_z = xsimd::select(cand, zj, best_z);
-      }
+      best.update(in_rc & (sj > zero), r2, jr, xj, yj, zj);  // E16
       const B rinv = rsqrt_nr(floor_r2(r2));
       const B dwr = xsimd::select(in_rc & (r2 > zero), v0 * ker.dW(r2 * rinv) * rinv, zero);
       const B sc = (cj - ci) * dwr;  // E20
@@ -190,18 +247,7 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
         lx += sl * dx; ly += sl * dy; lz += sl * dz;
       }
     }
-    // E16 reduction over the lanes with the reference's rule, i itself first when flagged.
-    Index s = in.surface[i] ? i : Index(-1);
-    double s_r2 = in.surface[i] ? 0.0 : std::numeric_limits<double>::infinity();
-    const Lanes lr2(best_r2), lj(best_j);
-    for (int l = 0; l < W; ++l) {
-      const Index j = Index(lj.v[l]);
-      const double r2 = lr2.v[l];
-      if (r2 < s_r2 || (r2 == s_r2 && r2 != std::numeric_limits<double>::infinity() && surface_position_before(in, j, s))) {
-        s = j;
-        s_r2 = r2;
-      }
-    }
+    best.store(in, out, i, delta_off, d_none);
     const double Gx = hsum(gx), Gy = hsum(gy), Gz = hsum(gz);
     const double Lx = Literal ? double(hsum(lx)) : 0.0, Ly = Literal ? double(hsum(ly)) : 0.0,
                  Lz = Literal ? double(hsum(lz)) : 0.0;
@@ -221,8 +267,6 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
     } else {
       out.n_hat_x[i] = 0; out.n_hat_y[i] = 0; out.n_hat_z[i] = 0;
     }
-    out.d_surf[i] = s >= 0 ? Real(std::sqrt(s_r2) + delta_off) : Real(d_none);  // E16 (D9)
-    out.nearest[i] = s;
   }
 }
 
@@ -346,9 +390,15 @@ void colour_matrix(const ColourMatrixStage::In& in, const ColourMatrixStage::Out
   if (!(prm.h > 0)) throw std::invalid_argument("colour_matrix: Params::h must be > 0");
   if (prm.cover_vector && !(prm.dx > 0))
     throw std::invalid_argument("colour_matrix: Params::dx must be > 0 with cover_vector");
+  const bool matrix = out.Linv_xx != nullptr;
   with_kernel(prm.kernel, [&]<KernelKind K>() {
-    if (prm.cover_vector) colour_matrix_run<K, true>(in, out, list, prm);
-    else colour_matrix_run<K, false>(in, out, list, prm);
+    if (prm.cover_vector) {
+      if (matrix) colour_matrix_run<K, true, true>(in, out, list, prm);
+      else colour_matrix_run<K, true, false>(in, out, list, prm);
+    } else {
+      if (matrix) colour_matrix_run<K, false, true>(in, out, list, prm);
+      else colour_matrix_run<K, false, false>(in, out, list, prm);
+    }
   });
 }
 
@@ -356,6 +406,7 @@ void colour_gradient(const ColourGradientStage::In& in, const ColourGradientStag
                      const PairListView& list, const ColourGradientStage::Params& prm) {
   require_lanes(list, "colour_gradient");
   if (!(prm.h > 0)) throw std::invalid_argument("colour_gradient: Params::h must be > 0");
+  if (!out.gx) return nearest_surface_run(in, out, list, prm);
   with_kernel(prm.kernel, [&]<KernelKind K>() {
     if (prm.literal_normal) colour_gradient_run<K, true>(in, out, list, prm);
     else colour_gradient_run<K, false>(in, out, list, prm);

@@ -78,7 +78,9 @@ Simulation::Simulation(scene::Scene& scene)
       run_(read_run(scene)),
       box_(read_box(scene)),
       effects_(physics::make_effects(scene, model_)),
-      store_([&](std::string_view owner) { return physics::effect_enabled(scene, owner); }) {
+      store_([&](std::string_view owner) {
+        return std::any_of(effects_.begin(), effects_.end(), [&](const auto& e) { return e->uses_fields(owner); });
+      }) {
   model_.kernels = run_.kernels;  // the effects' stages read the backend from the model
   const decomp::Params decomp_params = decomp::Params::from_scene(scene);
   for (const auto& e : effects_) {

@@ -43,6 +43,9 @@ class Effect {
  public:
   virtual ~Effect() = default;
   virtual std::string_view name() const = 0;
+  /// Whether this effect reads or writes the fields of `owner` (fields.def): the store allocates a
+  /// field group only when an effect uses it. Default: the effect's own group.
+  virtual bool uses_fields(std::string_view owner) const { return owner == name(); }
 
   /// Largest body acceleration this effect can apply [m s^-2]; the driver sums them into b_max
   /// for the body terms of E4 (|b|max L0/δ) and E33 (0.25 (h/b_max)^{1/2}).
@@ -85,7 +88,7 @@ class Effect {
 
 /// Effects enabled by the scene, in the order of effects.def.
 std::vector<std::unique_ptr<Effect>> make_effects(scene::Scene& scene, const Model& model);
-/// Whether an effect of this name is enabled by the scene (owner test of fields.def).
+/// Whether an effect of this name is enabled by the scene.
 bool effect_enabled(const scene::Scene& scene, std::string_view name);
 
 }  // namespace jetsph::physics

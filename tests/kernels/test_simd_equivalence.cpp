@@ -307,6 +307,19 @@ void surface_chain(SimdArch arch, Switches sw) {
   for (auto f : std::initializer_list<std::vector<Real> Surf::*>{&Surf::lxx, &Surf::lxy, &Surf::lxz, &Surf::lyy, &Surf::lyz, &Surf::lzz})
     expect_close(R.*f, S.*f, b.n, "Linv");
   EXPECT_EQ(R.surf, S.surf) << "E19 flags";
+  // Without L⁻¹ (Out::Linv null: pass A of a planar C_i): colour, flag and kernel sum as with it,
+  // bit for bit, on both paths.
+  for (const bool simd : {false, true}) {
+    Surf P(n);
+    auto out = oa(P);
+    out.Linv_xx = out.Linv_xy = out.Linv_xz = out.Linv_yy = out.Linv_yz = out.Linv_zz = out.det_L = nullptr;
+    if (simd) kernels::colour_matrix_simd(ia, out, l, pa, arch);
+    else kernels::colour_matrix_ref(ia, out, l, pa);
+    const Surf& F = simd ? S : R;
+    EXPECT_EQ(P.c, F.c) << "colour without L, simd " << simd;
+    EXPECT_EQ(P.surf, F.surf) << "flag without L, simd " << simd;
+    EXPECT_EQ(P.wsum, F.wsum) << "wsum without L, simd " << simd;
+  }
   Index flagged = 0;
   for (Index i = 0; i < b.n; ++i) flagged += R.surf[i];
   EXPECT_GT(flagged, 50);  // surface and bulk particles both present
@@ -326,6 +339,19 @@ void surface_chain(SimdArch arch, Switches sw) {
   for (auto f : std::initializer_list<std::vector<Real> Surf::*>{&Surf::gx, &Surf::gy, &Surf::gz, &Surf::delta, &Surf::nx, &Surf::ny, &Surf::nz, &Surf::d})
     expect_close(R.*f, S.*f, b.n, "pass B");
   EXPECT_EQ(R.nearest, S.nearest) << "E16 nearest surface particle";
+  // E16 alone (Out::gx null, no colour and no L⁻¹ read): the same d_i and s(i), bit for bit.
+  for (const bool simd : {false, true}) {
+    Surf P(n);
+    auto in = ib;
+    in.colour = in.Linv_xx = in.Linv_xy = in.Linv_xz = in.Linv_yy = in.Linv_yz = in.Linv_zz = nullptr;
+    const kernels::ColourGradientStage::Out out{nullptr, nullptr, nullptr, nullptr, nullptr,
+                                                nullptr, nullptr, P.d.data(), P.nearest.data()};
+    if (simd) kernels::colour_gradient_simd(in, out, l, pb, arch);
+    else kernels::colour_gradient_ref(in, out, l, pb);
+    const Surf& F = simd ? S : R;
+    EXPECT_EQ(P.d, F.d) << "E16 distance alone, simd " << simd;
+    EXPECT_EQ(P.nearest, F.nearest) << "E16 nearest alone, simd " << simd;
+  }
   // Pass C1.
   kernels::CurvatureStage::Params pc;
   pc.kernel = sw.kernel, pc.h = b.h, pc.rho0 = b.rho0, pc.band = sw.band;

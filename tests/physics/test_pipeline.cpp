@@ -96,11 +96,24 @@ TEST(Pipeline, FreeSurfaceWithoutCurvatureSkipsPassC) {
   auto b = build("[free_surface]\ncorrection_curvature = false\n");
   auto& sim = *b.sim;
   EXPECT_FALSE(sim.store().has(Field::a_s));
+  // A planar C_i reads only colour, flag and E16: no effect uses the surface geometry, so it is
+  // neither allocated nor computed (pass A without E18, pass B as E16 alone).
+  for (Field f : {Field::Linv, Field::grad_c, Field::delta, Field::n_hat, Field::kappa, Field::kappa_f})
+    EXPECT_FALSE(sim.store().has(f)) << particles::info(f).name;
+  EXPECT_TRUE(sim.store().has(Field::d_surf));
   sim.step();
   EXPECT_TRUE(ran(sim, "colour_matrix"));
+  EXPECT_TRUE(ran(sim, "colour_gradient"));
   EXPECT_TRUE(ran(sim, "density_correction"));
   EXPECT_FALSE(ran(sim, "curvature"));
   EXPECT_FALSE(ran(sim, "surface_force"));
+  // The shifting's free-surface projection reads n̂: the geometry is back, the curvature is not.
+  auto sh = build("[free_surface]\ncorrection_curvature = false\n[shifting]\n");
+  EXPECT_TRUE(sh.sim->store().has(Field::n_hat));
+  EXPECT_TRUE(sh.sim->store().has(Field::Linv));
+  sh.sim->step();
+  EXPECT_TRUE(ran(*sh.sim, "colour_gradient"));
+  EXPECT_FALSE(ran(*sh.sim, "curvature"));
 }
 
 // physics.md §9.4: dx = 10 µm, c_s = 110 m/s, v_m = v_ref = 5.5 m/s, σ = 0.072, μ = 1e-3, |g| = 9.81.

@@ -18,9 +18,14 @@ TEST(ParticleStore, AllocatesOnlyFieldsOfEnabledOwners) {
   EXPECT_THROW(bare.colour(), std::logic_error);
   ParticleStore st([](std::string_view o) { return o == "free_surface"; });
   EXPECT_TRUE(st.has(Field::colour));
-  EXPECT_TRUE(st.has(Field::n_hat));
+  EXPECT_TRUE(st.has(Field::d_surf));
+  EXPECT_FALSE(st.has(Field::n_hat));  // the surface geometry is a group of its own
+  EXPECT_FALSE(st.has(Field::Linv));
   EXPECT_FALSE(st.has(Field::a_s));
   EXPECT_FALSE(st.has(Field::v_wall));
+  ParticleStore geo([](std::string_view o) { return o == "free_surface" || o == "surface_geometry"; });
+  EXPECT_TRUE(geo.has(Field::n_hat));
+  EXPECT_TRUE(geo.has(Field::kappa_f));
 }
 
 TEST(ParticleStore, ArraysAre64ByteAlignedAndHaveADummy) {

@@ -60,16 +60,25 @@ std::unique_ptr<Effect> FreeSurface::from_scene(scene::Scene& scene, const Model
   return std::make_unique<FreeSurface>(p);
 }
 
+bool FreeSurface::uses_fields(std::string_view owner) const {
+  return owner == "free_surface" || (owner == "surface_geometry" && p_.curvature_needed);
+}
+
 void FreeSurface::before_density(StepContext& ctx) {
   auto& s = ctx.store;
   auto& nb = ctx.search;
   const auto list = nb.list();
   const auto r = s.r();
-  const auto L = s.Linv();
-  const auto g = s.grad_c(), n = s.n_hat();
   const Real* m = s.m();
   const std::int32_t* kind = s.kind();
   auto& T = ctx.timers;
+  // L⁻¹, g, δ, n̂ and κ exist when an effect reads them (uses_fields): then passes A–C in full;
+  // else pass A without E18 and pass B as E16 alone, which is all a planar C_i needs.
+  const bool geometry = s.has(Field::n_hat);
+  particles::SymPtr L{};
+  particles::VecPtr g{}, n{};
+  Real* delta = nullptr;
+  if (geometry) L = s.Linv(), g = s.grad_c(), n = s.n_hat(), delta = s.delta();
   {
     ScopedTimer t(T, T.id(kernels::ColourMatrixStage::name));
     // Pass A with the density sum of E10 in the same walk (writes_kernel_sum).
@@ -78,15 +87,15 @@ void FreeSurface::before_density(StepContext& ctx) {
                            p_.colour, ctx.model.kernels);
     if (p_.flag_hysteresis > 0) apply_flag_hysteresis(ctx);
     nb.refresh_ghosts(s, Field::colour);
-    nb.refresh_ghosts(s, Field::Linv);
+    if (geometry) nb.refresh_ghosts(s, Field::Linv);
     nb.refresh_ghosts(s, Field::surf);
   }
   {
     ScopedTimer t(T, T.id(kernels::ColourGradientStage::name));
     kernels::colour_gradient({r.x, r.y, r.z, m, kind, s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf()},
-                             {g.x, g.y, g.z, s.delta(), n.x, n.y, n.z, s.d_surf(), s.nearest()}, list,
+                             {g.x, g.y, g.z, delta, n.x, n.y, n.z, s.d_surf(), s.nearest()}, list,
                              p_.gradient, ctx.model.kernels);
-    nb.refresh_ghosts(s, Field::n_hat);
+    if (geometry) nb.refresh_ghosts(s, Field::n_hat);
   }
   if (p_.curvature_needed) {
     {
@@ -101,7 +110,7 @@ void FreeSurface::before_density(StepContext& ctx) {
                                    {s.kappa_f()}, list, p_.extension, ctx.model.kernels);
       nb.refresh_ghosts(s, Field::kappa_f);
     }
-  } else {
+  } else if (geometry) {  // n̂ for another effect (shifting), no curvature
     std::fill_n(s.kappa_f(), s.size(), Real(0));
   }
   if (!p_.density_correction) return;
@@ -110,7 +119,7 @@ void FreeSurface::before_density(StepContext& ctx) {
   const Index nl = s.n_local();
   const Real* d = s.d_surf();
   const Index* near = s.nearest();
-  const Real* kf = s.kappa_f();
+  const Real* kf = geometry ? s.kappa_f() : nullptr;  // read with the curvature C_i only
   Real* corr = s.corr();
   const double h = ctx.model.h;
   const bool curv = p_.use_curvature_in_correction;

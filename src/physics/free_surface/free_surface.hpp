@@ -36,6 +36,9 @@ class FreeSurface final : public Effect {
   static std::unique_ptr<Effect> from_scene(scene::Scene& scene, const Model& model);
 
   std::string_view name() const override { return "free_surface"; }
+  /// Its own fields, and the surface geometry when it needs the curvature (surface tension or a
+  /// curved C_i). Without it, passes A–B shrink to colour, flag and E16 (before_density).
+  bool uses_fields(std::string_view owner) const override;
   void before_density(StepContext& ctx) override;
   bool writes_kernel_sum() const override { return true; }
   /// flag_hysteresis: the last flag by particle id.

@@ -26,6 +26,10 @@ class Shifting final : public Effect {
   static std::unique_ptr<Effect> from_scene(scene::Scene& scene, const Model& model);
 
   std::string_view name() const override { return "shifting"; }
+  /// The free-surface projection reads the flag, the colour and n̂ of the free surface.
+  bool uses_fields(std::string_view owner) const override {
+    return owner == name() || (p_.surface && (owner == "free_surface" || owner == "surface_geometry"));
+  }
   void before_density(StepContext& ctx) override;
   void after_drift(StepContext& ctx, MassBudget&) override;
   const Params& params() const { return p_; }

@@ -20,6 +20,10 @@ class SurfaceTension final : public Effect {
   static std::unique_ptr<Effect> from_scene(scene::Scene& scene, const Model& model);
 
   std::string_view name() const override { return "surface_tension"; }
+  /// E25 reads n̂, δ and κ^F of the free surface (which this table switches on).
+  bool uses_fields(std::string_view owner) const override {
+    return owner == name() || owner == "free_surface" || owner == "surface_geometry";
+  }
   double dt_bound(const Model& m) const override;        // E33: 0.25 (ρ0 h³/(2πσ))^{1/2}
   double sound_speed_sq(const Model& m) const override;  // E4: σ κ_max/(ρ0 δ)
   void add_force(StepContext& ctx) override;
