@@ -126,7 +126,9 @@ void read_output(scene::Scene& scene, io::SnapshotOptions& options, bool& snapsh
                                                        "HDF5 chunk length [particles]"));
   std::vector<std::string> names;
   for (const auto& f : particles::field_table) names.emplace_back(f.name);
-  options.extra_fields = out.get_string_list("fields", names, "fields written in addition to the OUT-flagged ones");
+  options.extra_fields = out.get_string_list("fields", names,
+                                             "fields written in addition to the OUT-flagged ones (one the scene does "
+                                             "not allocate, e.g. Linv with a planar C_i, is skipped)");
 }
 
 Prepared prepare(scene::Scene scene) {
