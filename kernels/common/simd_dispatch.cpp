@@ -9,6 +9,7 @@
 
 #include <xsimd/config/xsimd_cpuid.hpp>
 
+#include "kernels/density/continuity.hpp"
 #include "kernels/density/density_sum.hpp"
 #include "kernels/momentum/momentum.hpp"
 #include "kernels/surface/surface.hpp"
@@ -17,6 +18,7 @@
 // Stages with a SIMD version: X(function name, stage struct).
 #define JETSPH_SIMD_STAGES(X) \
   X(density_sum, DensitySumStage) \
+  X(continuity, ContinuityStage) \
   X(momentum, MomentumStage) \
   X(wall_extrapolation, WallExtrapolationStage) \
   X(colour_matrix, ColourMatrixStage) \

@@ -18,6 +18,7 @@
 #include "geometry/blocks.hpp"
 #include "geometry/nozzle.hpp"
 #include "io/snapshot.hpp"
+#include "kernels/density/continuity.hpp"
 #include "kernels/density/density_sum.hpp"
 #include "kernels/momentum/momentum.hpp"
 #include "scene/scene.hpp"
@@ -79,6 +80,7 @@ Simulation::Simulation(scene::Scene& scene)
       box_(read_box(scene)),
       effects_(physics::make_effects(scene, model_)),
       store_([&](std::string_view owner) {
+        if (owner == "continuity") return model_.continuity;
         return std::any_of(effects_.begin(), effects_.end(), [&](const auto& e) { return e->uses_fields(owner); });
       }) {
   model_.kernels = run_.kernels;  // the effects' stages read the backend from the model
@@ -275,8 +277,29 @@ void Simulation::compute_forces() {
   // Rest of passes A–C and C_i (free surface, normals, curvature).
   for (auto& e : effects_) e->before_density(ctx);
 
-  // Step 6 of §8: ρ_i = C_i m_i Σ_j W_ij (E10), p_i (E3), fluid particles.
-  {
+  // Step 6 of §8: ρ_i = C_i m_i Σ_j W_ij (E10), p_i (E3), fluid particles; or, with the continuity
+  // density, dρ/dt at r^{n+1}, v^{n+½} and the second half-kick of ρ (the first is in step()).
+  if (model_.continuity) {
+    {
+      ScopedTimer t(timers_, timers_.id(kernels::ContinuityStage::name));
+      kernels::continuity({r.x, r.y, r.z, v.x, v.y, v.z, s.m(), s.rho(), kind}, {s.drho()}, search_->list(),
+                          {model_.kernel, model_.h, model_.density_diffusion, model_.eos.cs}, model_.kernels);
+    }
+    ScopedTimer t(timers_, timers_.id("eos"));
+    const Real half = Real(0.5 * dt_);
+    const Real* drho = s.drho();
+    Real* rho = s.rho();
+    Real* p = s.p();
+    const auto& eos = model_.eos;
+#pragma omp parallel for schedule(static, row_chunk)
+    for (Index i = 0; i < n; ++i) {
+      if (kind[i] != kFluid) continue;
+      rho[i] += half * drho[i];
+      p[i] = Real(eos.pressure(rho[i]));
+    }
+    search_->refresh_ghosts(s, Field::rho);
+    search_->refresh_ghosts(s, Field::p);
+  } else {
     ScopedTimer t(timers_, timers_.id("eos"));
     const Real* wsum = s.wsum();
     const Real* corr = s.corr();
@@ -430,6 +453,8 @@ void Simulation::step() {
   const auto r = s.r(), v = s.v(), a = s.a();
   const std::int32_t* kind = s.kind();
   const Real half = Real(0.5 * dt_), full = Real(dt_);
+  const Real* drho = model_.continuity ? s.drho() : nullptr;
+  Real* rho = s.rho();
   {
     ScopedTimer t(timers_, timers_.id("kick_drift"));
 #pragma omp parallel for schedule(static)
@@ -439,6 +464,7 @@ void Simulation::step() {
         v.x[i] += half * a.x[i];
         v.y[i] += half * a.y[i];
         v.z[i] += half * a.z[i];
+        if (drho) rho[i] += half * drho[i];  // continuity density: ρ^{n+½}
       }
       r.x[i] += full * v.x[i];  // drift (buffer advanced exactly, §7.2)
       r.y[i] += full * v.y[i];

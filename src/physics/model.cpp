@@ -37,6 +37,12 @@ Model Model::from_scene(scene::Scene& scene) {
   m.stress = fl.get_real("artificial_stress", 0.0, "-", Range::closed(0.0, 1.0),
                          "Monaghan ε of the artificial stress against tensile pairing (not in the paper; "
                          "0 = off)");
+  m.continuity = fl.get_choice("density", "summation", {"summation", "continuity"},
+                               "summation: ρ_i = C_i m_i Σ_j W_ij (§3, the paper); continuity: ρ integrated "
+                               "from dρ/dt = −ρ∇·v with density diffusion (kernels/density/continuity.hpp; "
+                               "not the paper's model)") == "continuity";
+  m.density_diffusion = fl.get_real("density_diffusion", 0.1, "-", Range::closed(0.0, 1.0),
+                                    "δ of the density diffusion δ h c_s Σ V_j ψ_ij·∇W_ij (density = \"continuity\")");
   m.v_ref = fl.get_real("v_ref", 0.0, "m s^-1", Range::non_negative(),
                         "reference (largest expected) velocity V0 of E4; floor of v_m in E33");
   m.length_ref = fl.get_real("length_ref", 0.0, "m", Range::non_negative(), "reference length L0 of E4");

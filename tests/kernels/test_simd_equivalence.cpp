@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "kernels/common/simd.hpp"
+#include "kernels/density/continuity.hpp"
 #include "kernels/density/density_sum.hpp"
 #include "kernels/momentum/momentum.hpp"
 #include "kernels/surface/surface.hpp"
@@ -192,6 +193,27 @@ TEST_P(SimdEquivalence, Momentum) {
     for (Index i = 0; i < b.n; ++i) {
       if (b.kind[i] != 0) {
         ASSERT_EQ(gx[i], 0) << "non-fluid rows get a = 0";
+      }
+    }
+  }
+}
+
+TEST_P(SimdEquivalence, Continuity) {
+  const auto& o = body();
+  const auto& b = o.b;
+  for (auto kernel : {kernels::KernelKind::cubic_spike, kernels::KernelKind::wendland_c2}) {
+    const kernels::ContinuityStage::In in{b.x.data(), b.y.data(), b.z.data(), o.vx.data(), o.vy.data(), o.vz.data(),
+                                          b.m.data(), o.rho.data(), b.kind.data()};
+    for (const double delta : {0.0, 0.1}) {  // without, and with the density diffusion
+      std::vector<Real> ref(b.x.size(), -1), got(b.x.size(), -2);
+      const kernels::ContinuityStage::Params prm{kernel, b.h, delta, 50.0};
+      kernels::continuity_ref(in, {ref.data()}, list().view(), prm);
+      kernels::continuity_simd(in, {got.data()}, list().view(), prm, GetParam());
+      expect_close(ref, got, b.n, std::string("drho ") + std::string(kernels::kernel_name(kernel)));
+      for (Index i = 0; i < b.n; ++i) {
+        if (b.kind[i] != 0) {
+          ASSERT_EQ(got[i], 0) << "non-fluid rows get drho = 0";
+        }
       }
     }
   }
