@@ -27,6 +27,7 @@
 #include "bench/fixtures.hpp"
 #include "analysis/jet_monitor.hpp"
 #include "integrator/simulation.hpp"
+#include "kernels/density/continuity.hpp"
 #include "kernels/density/density_sum.hpp"
 #include "kernels/momentum/momentum.hpp"
 #include "kernels/surface/surface.hpp"
@@ -144,6 +145,19 @@ void BM_momentum(benchmark::State& state, Get get, Backend backend) {
   run_stage<kernels::MomentumStage>(state, backend, list, pairs, store->size(), [&](Backend b, Real* out) {
     kernels::momentum({r.x, r.y, r.z, v.x, v.y, v.z, v.x, v.y, v.z, store->m(), store->rho(), store->p(), kind},
                       {out, s.a[0].data(), s.a[1].data()}, list, {kernels::KernelKind::cubic_spike, h, 1e-3}, b);
+  });
+}
+
+template <class Get>
+void BM_continuity(benchmark::State& state, Get get, Backend backend) {
+  auto [store, search, h] = get();
+  const auto r = store->r(), v = store->v();
+  const auto list = search->list();
+  const std::int32_t* kind = store->kind();
+  const long long pairs = row_entries(list, [&](Index i) { return kind[i] == kFluid; });
+  run_stage<kernels::ContinuityStage>(state, backend, list, pairs, store->size(), [&](Backend b, Real* out) {
+    kernels::continuity({r.x, r.y, r.z, v.x, v.y, v.z, store->m(), store->rho(), kind}, {out}, list,
+                        {kernels::KernelKind::cubic_spike, h, 0.1, 55.0}, b);
   });
 }
 
@@ -294,6 +308,7 @@ void register_all() {
     };
     reg("BM_density_sum/jet/" + t, [bk](benchmark::State& s) { BM_density_sum(s, jet_ref, bk); });
     reg("BM_momentum/jet/" + t, [bk](benchmark::State& s) { BM_momentum(s, jet_ref, bk); });
+    reg("BM_continuity/jet/" + t, [bk](benchmark::State& s) { BM_continuity(s, jet_ref, bk); });
     reg("BM_colour_matrix/jet/" + t, [bk](benchmark::State& s) { BM_colour_matrix(s, bk); });
     reg("BM_colour_gradient/jet/" + t, [bk](benchmark::State& s) { BM_colour_gradient(s, bk); });
     reg("BM_curvature/jet/" + t, [bk](benchmark::State& s) { BM_curvature(s, bk); });
@@ -301,6 +316,7 @@ void register_all() {
     reg("BM_wall_extrapolation/jet/" + t, [bk](benchmark::State& s) { BM_wall_extrapolation(s, bk); });
     reg("BM_density_sum/lattice/" + t, [bk](benchmark::State& s) { BM_density_sum(s, lattice_ref, bk); });
     reg("BM_momentum/lattice/" + t, [bk](benchmark::State& s) { BM_momentum(s, lattice_ref, bk); });
+    reg("BM_continuity/lattice/" + t, [bk](benchmark::State& s) { BM_continuity(s, lattice_ref, bk); });
   }
   for (auto [bk, tag] : {std::pair{Backend::ref, "ref"}, std::pair{Backend::simd, "simd"}})
     benchmark::RegisterBenchmark((std::string("BM_jet_step/") + tag).c_str(),

@@ -24,8 +24,9 @@ namespace jetsph::kernels {
 
 struct ContinuityStage {
   static constexpr std::string_view name = "continuity";
-  // per listed pair: r (8 incl. sqrt), W' (5), V_j (1), divergence (6), diffusion (7), accumulate (2)
-  static constexpr double flops_per_pair = 29;
+  // per listed pair: r (9 incl. sqrt), W′/r (6), V_j g (1), (v_i − v_j)·r_ij (8), accumulate (2),
+  // diffusion (ρ_j − ρ_i) g V_j r²/(r² + η²) (6), accumulate (1)
+  static constexpr double flops_per_pair = 33;
   static constexpr double bytes_per_pair = 8 * sizeof(Real) + sizeof(std::int32_t) + sizeof(Index);
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;

@@ -184,6 +184,33 @@ TEST(RayleighPlateau, OptimumWavelengthGrowsAtTheWeberRate) {
   EXPECT_NEAR(omega / run.omega_th, 1.0, 0.15);
 }
 
+// The quick jet's numerics (cases/jet/quick.toml: water, c_s = 55 m/s, α = 0.05, planar C_i with
+// hysteresis) cut the summation-density growth to 2092 s⁻¹, −54 % (cases/jet/README.md, finding 1:
+// the planar C_i's surface density error ≫ σ/(R ρ0 c_s²)). The continuity density has no surface
+// correction to get wrong: measured 4309 s⁻¹ against E34 = 4548 s⁻¹ (−5 %), stable to A = 0.42 R0.
+// With the particle shifting of quick.toml's δ+-SPH ([shifting] coefficient = 1) it is 4420 s⁻¹
+// (−3 %), ρ within 999.9–1001.2 kg/m³ and the median pressure 863 Pa ≈ σ/R to A = 0.45 R0.
+class RayleighPlateauContinuity : public ::testing::TestWithParam<bool> {};
+TEST_P(RayleighPlateauContinuity, GrowsAtTheWeberRateAtTheJetsNumerics) {
+  std::vector<std::string> o{"fluid.density=\"continuity\"", "fluid.sound_speed=55.0", "fluid.mu=1.0e-3",
+                             "fluid.artificial_viscosity=0.05", "free_surface.correction_curvature=false",
+                             "free_surface.flag_hysteresis=0.04"};
+  if (GetParam()) o.push_back("shifting.coefficient=1.0");
+  const auto run = run_column(o);
+  ASSERT_LT(run.x, 1.0);
+  const double A0 = run.samples.front().A;
+  ASSERT_GT(A0, 0.0);
+  int n = 0;
+  const double omega = log_slope(run.samples, 1.5 * A0, kLinearLimit * run.R_eq, n);
+  std::printf("continuity density, c_s = 55 m/s, water: omega = %.0f 1/s (%d samples), E34 = %.0f 1/s, ratio %.3f\n",
+              omega, n, run.omega_th, omega / run.omega_th);
+  ASSERT_GE(n, 8) << "too few samples between 1.5 A0 and 0.3 R0: run longer";
+  EXPECT_NEAR(omega / run.omega_th, 1.0, 0.15);
+  EXPECT_GT(run.samples.back().A, kLinearLimit * run.R_eq) << "the column stopped growing";
+}
+INSTANTIATE_TEST_SUITE_P(Shifting, RayleighPlateauContinuity, ::testing::Bool(),
+                         [](const auto& info) { return info.param ? "with_shifting" : "no_shifting"; });
+
 // kR = 1.2 at R0 = 10 dx (dx = 7.5 µm). At R0 = 5 dx (the kR = 0.69 test's resolution) the column
 // GROWS (A 6.7 -> 12.8 µm in 0.38 ms, ≈ 1700 s⁻¹): the CSF curvature κ^F of the surface particles
 // has the wrong-signed cos(kz) mode there (−600 m⁻¹ against the exact A(k² − 1/R²) = +580 m⁻¹), and

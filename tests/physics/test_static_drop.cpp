@@ -118,5 +118,36 @@ TEST(StaticDrop, WaterViscositySettlesWithPlanarCorrectionAndFlagHysteresis) {
   EXPECT_LT(v_max, 0.5 * v_cap) << "spurious velocity " << v_max << " m/s vs √(σ/(ρR)) " << v_cap;
 }
 
+/// The continuity density ([fluid] density = "continuity") with particle shifting, i.e. δ+-SPH, at
+/// the quick jet's numerics: water, c_s = 55 m/s (4× the scene's, so the EOS is 17× stiffer against
+/// the same σ/R), α = 0.05. The summation density needs the surface correction C_i to hold ρ0 at the
+/// surface, and at this stiffness the planar C_i's error is 100× σ/R (cases/jet/README.md, finding
+/// 1); the integrated density has no surface term, so the interior must still come out at 2σ/R.
+/// Without the shifting the lattice-start CSF noise ejects a 4-particle clump that stretches to
+/// ρ < ρ0/2 at 253 µs (the run stops, run.density_bound); the artificial stress (ε = 0.2) holds
+/// it too, but slows the capillary growth by 23 % (test_rayleigh_plateau.cpp).
+TEST(StaticDrop, ContinuityDensityHoldsTheLaplacePressureAtTheJetsSoundSpeed) {
+  auto sim = test::load_case("static_drop", {"fluid.density=\"continuity\"", "fluid.mu=1.0e-3",
+                                             "fluid.sound_speed=55.0", "fluid.artificial_viscosity=0.05",
+                                             "fluid.artificial_stress=0.2"});
+  const double sigma = 0.072, rho0 = sim->model().eos.rho0;
+  const double n = double(sim->store().n_local());
+  const double R = std::cbrt(3 * n / (4 * std::numbers::pi)) * sim->model().dx;
+  const double p_laplace = 2 * sigma / R, v_cap = std::sqrt(sigma / (rho0 * R));
+  const auto [p_mean, v_max, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
+  ASSERT_GT(n_late, 20);
+  const auto d = sim->diagnostics();
+  std::printf("static drop, continuity density, c_s = 55 m/s: p_interior = %.1f Pa (%+.1f %% of 2σ/R), "
+              "max |v| = %.4f m/s (%.1f %% of √(σ/(ρR))), KE late/start = %.3g, rho %.2f..%.2f\n",
+              p_mean, 100 * (p_mean / p_laplace - 1), v_max, 100 * v_max / v_cap, ke_late / ke_start, d.rho_min,
+              d.rho_max);
+  EXPECT_NEAR(p_mean / p_laplace, 1.0, 0.15) << "interior pressure " << p_mean << " Pa vs 2σ/R " << p_laplace;
+  EXPECT_LT(v_max, 0.5 * v_cap) << "spurious velocity " << v_max << " m/s vs √(σ/(ρR)) " << v_cap;
+  // No particle, surface ones included, leaves ρ0 ± 1 % (the summation density's surface layer sits
+  // 4 % low without C_i).
+  EXPECT_GT(d.rho_min, 0.99 * rho0);
+  EXPECT_LT(d.rho_max, 1.01 * rho0);
+}
+
 }  // namespace
 }  // namespace jetsph

@@ -8,7 +8,8 @@ uninterrupted one (one thread), after
 on cases/small/dam_break.toml (30 steps); and
   4. a periodic checkpoint of cases/jet/quick.toml (inflow + outlet + surface tension +
      vibration; flow rate raised so that buffer particles are promoted within the 40 steps) taken
-     at a step where inflow re-seeds are pending, restarted into another output directory;
+     at a step where inflow re-seeds are pending, restarted into another output directory; the
+     same with the continuity density;
   5. the checkpoint of the last step (checkpoint.at_end, quick.toml as written: start at rest,
      inflow ramp, c_s = 55 m/s): a restart with no step left writes the final snapshot of the
      uninterrupted run, derived fields of the last force pass (a_s, v_wall, wsum, ...) included.
@@ -137,22 +138,28 @@ with tempfile.TemporaryDirectory() as tmp:
             fail("restart left the partial checkpoint NAME.tmp in place")
 
     # 4. jet: inflow re-seeds pending at step 21 (promotions since the last rebuild), outlet,
-    # surface tension, vibration phase; restart into another directory; keep = 1.
-    ref = os.path.join(tmp, "jet_ref")
-    run(["run", jet, "--out", ref, "--set", "checkpoint.every_steps=21", "--set", "checkpoint.keep=1"] + JET)
-    checked += 1
-    ck = os.path.join(ref, "checkpoints", "ckpt_000000021.h5")
-    if checkpoints(ref) != ["ckpt_000000021.h5"]:
-        fail(f"jet: keep = 1 should leave ckpt_000000021.h5 only, got {checkpoints(ref)}")
-    else:
+    # surface tension, vibration phase; restart into another directory; keep = 1. Again with the
+    # continuity density, whose ρ is state (the checkpoint carries ρ and dρ/dt of the last pass).
+    for tag, extra in (("jet", []), ("jet, continuity density", ["--set", 'fluid.density="continuity"'])):
+        ref = os.path.join(tmp, "jet_ref" + str(len(extra)))
+        run(["run", jet, "--out", ref, "--set", "checkpoint.every_steps=21", "--set", "checkpoint.keep=1"] + JET + extra)
+        checked += 1
+        ck = os.path.join(ref, "checkpoints", "ckpt_000000021.h5")
+        if checkpoints(ref) != ["ckpt_000000021.h5"]:
+            fail(f"{tag}: keep = 1 should leave ckpt_000000021.h5 only, got {checkpoints(ref)}")
+            continue
         with h5py.File(ck, "r") as f:
             pending = f["effects/inflow/pending_seeds"].shape[0] // 5
             checked += 1
             if pending == 0:
-                fail("jet: no inflow re-seed pending at step 21: the test no longer covers that state")
-        out = os.path.join(tmp, "jet_restart")
+                fail(f"{tag}: no inflow re-seed pending at step 21: the test no longer covers that state")
+            if extra:
+                checked += 1
+                if "drho" not in f["particles"]:
+                    fail(f"{tag}: the checkpoint has no drho")
+        out = os.path.join(tmp, "jet_restart" + str(len(extra)))
         run(["restart", ck, "--out", out])
-        same(last_snapshot(ref), last_snapshot(out), "jet (inflow, outlet, surface tension) restart")
+        same(last_snapshot(ref), last_snapshot(out), f"{tag} (inflow, outlet, surface tension) restart")
 
     # 5. checkpoint at the end, restart with nothing left to do.
     ref = os.path.join(tmp, "jet_end")
