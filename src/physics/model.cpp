@@ -41,9 +41,6 @@ Model Model::from_scene(scene::Scene& scene) {
                                "summation: ρ_i = C_i m_i Σ_j W_ij (§3, the paper); continuity: ρ integrated "
                                "from dρ/dt = −ρ∇·v with density diffusion (kernels/density/continuity.hpp; "
                                "not the paper's model)") == "continuity";
-  m.eos.clip_tension = !fl.get_bool("negative_pressure", true,
-                                     "false: p = max(p, 0) in E3 (no tension: no tensile pairing, and a stretched "
-                                     "fragment is not pulled back; not in the paper)");
   m.density_diffusion = fl.get_real("density_diffusion", 0.1, "-", Range::closed(0.0, 1.0),
                                     "δ of the density diffusion δ h c_s Σ V_j ψ_ij·∇W_ij (density = \"continuity\")");
   m.v_ref = fl.get_real("v_ref", 0.0, "m s^-1", Range::non_negative(),

@@ -34,14 +34,3 @@ TEST(TaitEos, OtherExponentsUsePowAndTheInverseRoundTrips) {
     }
   }
 }
-
-// [fluid] negative_pressure = false: tension clipped to 0, compression unchanged.
-TEST(TaitEos, ClippedTensionIsZeroBelowRho0AndUnchangedAbove) {
-  TaitEos eos{1000.0, 55.0, 7.0};
-  const double p_stretched = eos.pressure(990.0), p_compressed = eos.pressure(1010.0);
-  ASSERT_LT(p_stretched, 0.0);
-  eos.clip_tension = true;
-  EXPECT_EQ(eos.pressure(990.0), 0.0);
-  EXPECT_EQ(eos.pressure(400.0), 0.0);
-  EXPECT_EQ(eos.pressure(1010.0), p_compressed);
-}

@@ -1,8 +1,5 @@
 /// @file eos_tait.hpp
-/// Tait equation of state and its inverse (physics.md §1, E3), background pressure 0; optionally
-/// without tension (p >= 0), the liquid of a capillary jet being compressed everywhere (p ≈ σκ > 0)
-/// so that negative pressures are particle noise, and the cause of the tensile pairing
-/// (cases/jet/README.md, finding 7).
+/// Tait equation of state and its inverse (physics.md §1, E3), background pressure 0.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -13,21 +10,17 @@ struct TaitEos {
   double rho0 = 1000;  // reference density [kg m^-3]
   double cs = 0;       // artificial sound speed [m s^-1] (E4)
   double gamma = 7;    // polytropic exponent [-]
-  bool clip_tension = false;  // p = max(p, 0) ([fluid] negative_pressure = false; not in the paper)
 
   double B() const { return rho0 * cs * cs / gamma; }  // [Pa]
   /// E3: p = B [(ρ/ρ0)^γ − 1]. The paper's γ = 7 by x³·x³·x, four roundings (within 4 ulp of
   /// pow, tests/unit/test_eos.cpp), where libm's pow cost 2 % of a jet step.
   double pressure(double rho) const {
     const double x = rho / rho0;
-    double p;
     if (gamma == 7) {
       const double x3 = x * x * x;
-      p = B() * (x3 * x3 * x - 1.0);
-    } else {
-      p = B() * (std::pow(x, gamma) - 1.0);
+      return B() * (x3 * x3 * x - 1.0);
     }
-    return clip_tension ? std::max(p, 0.0) : p;
+    return B() * (std::pow(x, gamma) - 1.0);
   }
   /// Inverse E3: ρ = ρ0 (1 + p/B)^{1/γ}, argument clamped to >= 1e-6 (E3, E29).
   double density(double p) const {
