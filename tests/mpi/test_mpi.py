@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """MPI decomposition (label mpi, MPI build only): a static drop, the quick jet (inflow, outlet,
 walls, vibration, gravity; again with the continuity density, whose ρ is state that migrates) and
-the periodic Rayleigh–Plateau column run with 1, 2, 3 and 4 ranks (mpirun --oversubscribe, 1 thread each) for a few dozen steps. Checks:
+the periodic Rayleigh–Plateau column run with 1, 2, 3 and 4 ranks (mpirun --oversubscribe, 1
+thread each) for a few dozen steps. Checks:
 - the same particle set and fields after N steps, matched by id: Real fields within
   RTOL * max|field| (RTOL = 1e-12 in double; the rows are summed in id order and E16 ties go by
   position, so in practice every field is bitwise equal — integers are compared exactly);
