@@ -285,6 +285,7 @@ void Simulation::compute_forces() {
       kernels::continuity({r.x, r.y, r.z, v.x, v.y, v.z, s.m(), s.rho(), kind}, {s.drho()}, search_->list(),
                           {model_.kernel, model_.h, model_.density_diffusion, model_.eos.cs}, model_.kernels);
     }
+    for (auto& e : effects_) e->adjust_density_rate(ctx);
     ScopedTimer t(timers_, timers_.id("eos"));
     const Real half = Real(0.5 * dt_);
     const Real* drho = s.drho();

@@ -74,6 +74,9 @@ class Effect {
   /// free surface does in its pass A (one walk over the neighbours for both): the driver then
   /// skips its own density_sum stage.
   virtual bool writes_kernel_sum() const { return false; }
+  /// With the continuity density only: after dρ/dt of the fluid rows (store drho) is computed in
+  /// step 6, before it is applied (the outlet's ballistic layer keeps its density).
+  virtual void adjust_density_rate(StepContext&) {}
   /// Pass D of §8: boundary particles' pressure, density and velocity.
   virtual void boundary(StepContext&) {}
   /// Pass E of §8: forces added to a after the momentum stage (surface tension).

@@ -41,6 +41,8 @@ Model Model::from_scene(scene::Scene& scene) {
                                "summation: ρ_i = C_i m_i Σ_j W_ij (§3, the paper); continuity: ρ integrated "
                                "from dρ/dt = −ρ∇·v with density diffusion (kernels/density/continuity.hpp; "
                                "not the paper's model)") == "continuity";
+  m.eos.tension_limit = fl.get_real("tension_limit", 0.0, "Pa", Range::non_negative(),
+                                    "largest tension −p of E3 (not in the paper; 0 = Tait's own, B)");
   m.density_diffusion = fl.get_real("density_diffusion", 0.1, "-", Range::closed(0.0, 1.0),
                                     "δ of the density diffusion δ h c_s Σ V_j ψ_ij·∇W_ij (density = \"continuity\")");
   m.v_ref = fl.get_real("v_ref", 0.0, "m s^-1", Range::non_negative(),

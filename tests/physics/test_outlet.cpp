@@ -55,5 +55,28 @@ TEST(Outlet, LayerMovesBallisticallyAndOnlyTheLayer) {
   }
 }
 
+// With the continuity density the layer keeps its density (Outlet::adjust_density_rate): nothing
+// there responds to pressure, so an integrated ρ would drift while the layer spreads.
+TEST(Outlet, LayerKeepsItsContinuityDensity) {
+  auto sim = test::load_case("inflow", {"outlet.z_min=" + std::to_string(z_min),
+                                        "outlet.layer=" + std::to_string(layer), "fluid.density=\"continuity\""});
+  test::forces_at_start(*sim);
+  for (int step = 0; step < 3; ++step) sim->step();
+  auto& st = sim->store();
+  const auto r = st.r();
+  int in_layer = 0, changing_above = 0;
+  for (Index i = 0; i < st.n_local(); ++i) {
+    if (st.kind()[i] != static_cast<std::int32_t>(Kind::fluid)) continue;
+    if (r.z[i] < z_min + layer) {
+      ++in_layer;
+      EXPECT_EQ(st.drho()[i], 0) << "layer particle " << i;
+    } else {
+      changing_above += st.drho()[i] != 0;
+    }
+  }
+  EXPECT_GT(in_layer, 50);
+  EXPECT_GT(changing_above, 1000) << "the liquid above the layer integrates its density";
+}
+
 }  // namespace
 }  // namespace jetsph

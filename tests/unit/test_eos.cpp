@@ -34,3 +34,15 @@ TEST(TaitEos, OtherExponentsUsePowAndTheInverseRoundTrips) {
     }
   }
 }
+
+// [fluid] tension_limit: −p is capped there, compression and smaller tensions are unchanged.
+TEST(TaitEos, TensionLimitCapsOnlyTheTension) {
+  TaitEos eos{1000.0, 55.0, 7.0};
+  const double p_small = eos.pressure(999.0), p_large = eos.pressure(900.0), p_comp = eos.pressure(1010.0);
+  ASSERT_GT(-p_small, 0.0);
+  ASSERT_GT(-p_large, 5.0e4);
+  eos.tension_limit = 5.0e4;
+  EXPECT_EQ(eos.pressure(999.0), p_small);
+  EXPECT_EQ(eos.pressure(900.0), -5.0e4);
+  EXPECT_EQ(eos.pressure(1010.0), p_comp);
+}

@@ -62,4 +62,20 @@ void Outlet::add_force(StepContext& ctx) {
   }
 }
 
+// The layer's fluid does not respond to pressure (add_force), so nothing would stop its
+// integrated density from drifting while it spreads on its way out: it keeps the density it
+// entered with, as a neighbour value for the liquid above.
+void Outlet::adjust_density_rate(StepContext& ctx) {
+  if (!(p_.layer > 0)) return;
+  auto& s = ctx.store;
+  const Index n = s.n_local();
+  const auto r = s.r();
+  const std::int32_t* kind = s.kind();
+  Real* drho = s.drho();
+  const Real top = Real(p_.z_min + p_.layer);
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i)
+    if (kind[i] == static_cast<std::int32_t>(Kind::fluid) && r.z[i] < top) drho[i] = Real(0);
+}
+
 }  // namespace jetsph::physics

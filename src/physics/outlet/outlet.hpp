@@ -38,6 +38,7 @@ class Outlet final : public Effect {
   void select_removals(StepContext& ctx, std::vector<char>& keep, MassBudget& budget) override;
   /// a = b for fluid below z_min + layer (runs after every other force, effects.def order).
   void add_force(StepContext& ctx) override;
+  void adjust_density_rate(StepContext& ctx) override;
   const Params& params() const { return p_; }
 
  private:
