@@ -37,7 +37,7 @@ run: configure
 	$(BUILD)/jetsph run $(SCENE) $(SET) --out $(OUT)
 	/usr/bin/python3 tools/plot_jet.py run $(OUT)
 
-# ≈ 11 min on 2 cores (35 000 steps, 38 000 particles at the end).
+# ≈ 9 min on 2 cores (35 000 steps, 38 000 particles at the end; 8 min 40 s on a fresh clone).
 run-breakup: SET = $(BREAKUP_SET)
 run-breakup: OUT = out/breakup
 run-breakup: run
