@@ -286,25 +286,14 @@ void Simulation::compute_forces() {
                           {model_.kernel, model_.h, model_.density_diffusion, model_.eos.cs}, model_.kernels);
     }
     for (auto& e : effects_) e->adjust_density_rate(ctx);
-    ScopedTimer t(timers_, timers_.id("eos"));
-    const Real half = Real(0.5 * dt_);
-    const Real* drho = s.drho();
-    Real* rho = s.rho();
-    Real* p = s.p();
-    const auto& eos = model_.eos;
-#pragma omp parallel for schedule(static, row_chunk)
-    for (Index i = 0; i < n; ++i) {
-      if (kind[i] != kFluid) continue;
-      rho[i] += half * drho[i];
-      p[i] = Real(eos.pressure(rho[i]));
-    }
-    search_->refresh_ghosts(s, Field::rho);
-    search_->refresh_ghosts(s, Field::p);
-  } else {
+  }
+  {
     ScopedTimer t(timers_, timers_.id("eos"));
     const Real* wsum = s.wsum();
     const Real* corr = s.corr();
     const Real* m = s.m();
+    const Real* drho = model_.continuity ? s.drho() : nullptr;
+    const Real half = Real(0.5 * dt_);
     Real* rho = s.rho();
     Real* p = s.p();
     const auto& eos = model_.eos;
@@ -312,7 +301,7 @@ void Simulation::compute_forces() {
 #pragma omp parallel for schedule(static, row_chunk)  // fluid rows only: deal them out evenly
     for (Index i = 0; i < n; ++i) {
       if (kind[i] != kFluid) continue;
-      rho[i] = Real(double(corr[i]) * m[i] * wsum[i] / norm);
+      rho[i] = drho ? rho[i] + half * drho[i] : Real(double(corr[i]) * m[i] * wsum[i] / norm);
       p[i] = Real(eos.pressure(rho[i]));
     }
     search_->refresh_ghosts(s, Field::rho);

@@ -42,7 +42,19 @@ DropSample sample(integrator::Simulation& sim, double R) {
   return out;
 }
 
-/// What both tests measure: the run to end_time sampled every 10 steps (≈ 1.8 µs); kinetic energy
+/// Volume radius of the lattice drop (geometric volume dx³ per particle, §11), the Laplace pressure
+/// 2σ/R and the capillary velocity √(σ/(ρR)), σ as in the scene.
+struct DropScales {
+  double R, p_laplace, v_cap;
+};
+DropScales drop_scales(const integrator::Simulation& sim) {
+  const double sigma = 0.072, rho0 = sim.model().eos.rho0;  // [N m^-1], [kg m^-3]
+  const double n = double(sim.store().n_local());
+  const double R = std::cbrt(3 * n / (4 * std::numbers::pi)) * sim.model().dx;
+  return {R, 2 * sigma / R, std::sqrt(sigma / (rho0 * R))};
+}
+
+/// What the tests measure: the run to end_time sampled every 10 steps (≈ 1.8 µs); kinetic energy
 /// peak over the first sixth (start-up), then means over the last third (README.md).
 struct DropRun {
   double p_mean = 0, v_max = 0, ke_start = 0, ke_late = 0;
@@ -71,13 +83,7 @@ DropRun run_and_measure(integrator::Simulation& sim, double R) {
 
 TEST(StaticDrop, LaplacePressureAndSpuriousVelocities) {
   auto sim = test::load_case("static_drop");
-  const double sigma = 0.072, rho0 = sim->model().eos.rho0;  // [N m^-1], [kg m^-3] as in the scene
-  const double dx = sim->model().dx;
-  // Volume radius of the lattice drop (geometric volume dx³ per particle, §11): 80.4 µm.
-  const double n = double(sim->store().n_local());
-  const double R = std::cbrt(3 * n / (4 * std::numbers::pi)) * dx;
-  const double p_laplace = 2 * sigma / R;                // [Pa]
-  const double v_cap = std::sqrt(sigma / (rho0 * R));    // [m s^-1]
+  const auto [R, p_laplace, v_cap] = drop_scales(*sim);  // R = 80.4 µm
 
   const auto [p_mean, v_max, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
   ASSERT_GT(n_late, 20);
@@ -104,10 +110,7 @@ TEST(StaticDrop, LaplacePressureAndSpuriousVelocities) {
 TEST(StaticDrop, WaterViscositySettlesWithPlanarCorrectionAndFlagHysteresis) {
   auto sim = test::load_case("static_drop", {"fluid.mu=1.0e-3", "free_surface.correction_curvature=false",
                                              "free_surface.flag_hysteresis=0.04"});
-  const double sigma = 0.072, rho0 = sim->model().eos.rho0;
-  const double n = double(sim->store().n_local());
-  const double R = std::cbrt(3 * n / (4 * std::numbers::pi)) * sim->model().dx;
-  const double p_laplace = 2 * sigma / R, v_cap = std::sqrt(sigma / (rho0 * R));
+  const auto [R, p_laplace, v_cap] = drop_scales(*sim);
   const auto [p_mean, v_max, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
   ASSERT_GT(n_late, 20);
   std::printf("static drop, mu = 1e-3: p_interior = %.1f Pa (%+.1f %% of 2σ/R), max |v| = %.4f m/s (%.1f %% of "
@@ -118,22 +121,19 @@ TEST(StaticDrop, WaterViscositySettlesWithPlanarCorrectionAndFlagHysteresis) {
   EXPECT_LT(v_max, 0.5 * v_cap) << "spurious velocity " << v_max << " m/s vs √(σ/(ρR)) " << v_cap;
 }
 
-/// The continuity density ([fluid] density = "continuity") with particle shifting, i.e. δ+-SPH, at
+/// The continuity density ([fluid] density = "continuity") with the artificial stress ε = 0.2, at
 /// the quick jet's numerics: water, c_s = 55 m/s (4× the scene's, so the EOS is 17× stiffer against
 /// the same σ/R), α = 0.05. The summation density needs the surface correction C_i to hold ρ0 at the
 /// surface, and at this stiffness the planar C_i's error is 100× σ/R (cases/jet/README.md, finding
 /// 1); the integrated density has no surface term, so the interior must still come out at 2σ/R.
-/// Without the shifting the lattice-start CSF noise ejects a 4-particle clump that stretches to
-/// ρ < ρ0/2 at 253 µs (the run stops, run.density_bound); the artificial stress (ε = 0.2) holds
-/// it too, but slows the capillary growth by 23 % (test_rayleigh_plateau.cpp).
+/// Without the stress the lattice-start CSF noise ejects a 4-particle clump that stretches to
+/// ρ < ρ0/2 at 253 µs (the run stops, run.density_bound). Particle shifting (C = 1) holds it too,
+/// but the interior ends 22 % above 2σ/R and ρ drifts +1 % (no ALE term; finding 7).
 TEST(StaticDrop, ContinuityDensityHoldsTheLaplacePressureAtTheJetsSoundSpeed) {
   auto sim = test::load_case("static_drop", {"fluid.density=\"continuity\"", "fluid.mu=1.0e-3",
                                              "fluid.sound_speed=55.0", "fluid.artificial_viscosity=0.05",
                                              "fluid.artificial_stress=0.2"});
-  const double sigma = 0.072, rho0 = sim->model().eos.rho0;
-  const double n = double(sim->store().n_local());
-  const double R = std::cbrt(3 * n / (4 * std::numbers::pi)) * sim->model().dx;
-  const double p_laplace = 2 * sigma / R, v_cap = std::sqrt(sigma / (rho0 * R));
+  const auto [R, p_laplace, v_cap] = drop_scales(*sim);
   const auto [p_mean, v_max, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
   ASSERT_GT(n_late, 20);
   const auto d = sim->diagnostics();
@@ -145,6 +145,7 @@ TEST(StaticDrop, ContinuityDensityHoldsTheLaplacePressureAtTheJetsSoundSpeed) {
   EXPECT_LT(v_max, 0.5 * v_cap) << "spurious velocity " << v_max << " m/s vs √(σ/(ρR)) " << v_cap;
   // No particle, surface ones included, leaves ρ0 ± 1 % (the summation density's surface layer sits
   // 4 % low without C_i).
+  const double rho0 = sim->model().eos.rho0;
   EXPECT_GT(d.rho_min, 0.99 * rho0);
   EXPECT_LT(d.rho_max, 1.01 * rho0);
 }
