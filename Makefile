@@ -7,17 +7,12 @@ BUILD    := build/$(PRESET)
 SCENE    ?= cases/jet/quick.toml
 OUT      ?= out/default
 SET      ?=
-# The quick jet with the continuity density, its EOS tension capped at about σ/dx, over a 30 D
-# region (cases/jet/README.md, finding 7; not the paper's density model): it breaks into drops.
-BREAKUP_SET := --set fluid.density='"continuity"' --set fluid.tension_limit=5.0e3 \
-  --set geometry.nozzle.jet_length=4.5e-3 --set outlet.z_min=-4.5e-3 \
-  --set 'domain.lo=[-6.3e-4,-6.3e-4,-4.56e-3]' --set run.end_time=2.0e-3 --set analysis.t_exclude=1.0e-3
 JOBS     ?= $(shell nproc)
 # Open MPI refuses root without these; set here for the project's own runs, not in users' shells.
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 
-.PHONY: all deps configure build run run-breakup test test-mpi bench bench-dambreak ceilings roofline check-scenes clean
+.PHONY: all deps configure build run test test-mpi bench bench-dambreak ceilings roofline check-scenes clean
 all: build
 
 deps:
@@ -36,11 +31,6 @@ run: configure
 	cmake --build --preset $(PRESET) -j $(JOBS) --target jetsph
 	$(BUILD)/jetsph run $(SCENE) $(SET) --out $(OUT)
 	/usr/bin/python3 tools/plot_jet.py run $(OUT)
-
-# ≈ 9 min on 2 cores (35 000 steps, 38 000 particles at the end; 8 min 40 s on a fresh clone).
-run-breakup: SET = $(BREAKUP_SET)
-run-breakup: OUT = out/breakup
-run-breakup: run
 
 test: build
 	ctest --preset $(PRESET) -j $(JOBS)

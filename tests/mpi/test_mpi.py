@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """MPI decomposition (label mpi, MPI build only): a static drop, the quick jet (inflow, outlet,
-walls, vibration, gravity; again with the continuity density, whose ρ is state that migrates) and
+walls, vibration, gravity, the continuity density, whose ρ is state that migrates; again with the
+paper's summation density E10 + C_i) and
 the periodic Rayleigh–Plateau column run with 1, 2, 3 and 4 ranks (mpirun --oversubscribe, 1
 thread each) for a few dozen steps. Checks:
 - the same particle set and fields after N steps, matched by id: Real fields within
@@ -46,7 +47,7 @@ CLOSURE = 1e-12
 cases = {
     "static_drop": ("cases/validation/static_drop/static_drop.toml", ["run.max_steps=30"]),
     "quick_jet": ("cases/jet/quick.toml", ["run.max_steps=30"]),
-    "quick_jet_continuity": ("cases/jet/quick.toml", ["run.max_steps=30", 'fluid.density="continuity"']),
+    "quick_jet_summation": ("cases/jet/quick.toml", ["run.max_steps=30", 'fluid.density="summation"', "fluid.tension_limit=0.0"]),
     "rayleigh_plateau": ("cases/validation/rayleigh_plateau/rayleigh_plateau.toml", ["run.max_steps=15"]),
 }
 failures = []

@@ -8,8 +8,9 @@ uninterrupted one (one thread), after
 on cases/small/dam_break.toml (30 steps); and
   4. a periodic checkpoint of cases/jet/quick.toml (inflow + outlet + surface tension +
      vibration; flow rate raised so that buffer particles are promoted within the 40 steps) taken
-     at a step where inflow re-seeds are pending, restarted into another output directory; the
-     same with the continuity density;
+     at a step where inflow re-seeds are pending, restarted into another output directory (the
+     quick jet's continuity density: the checkpoint carries ρ and dρ/dt); the same with the
+     summation density E10 + C_i;
   5. the checkpoint of the last step (checkpoint.at_end, quick.toml as written: start at rest,
      inflow ramp, c_s = 55 m/s): a restart with no step left writes the final snapshot of the
      uninterrupted run, derived fields of the last force pass (a_s, v_wall, wsum, ...) included.
@@ -138,9 +139,11 @@ with tempfile.TemporaryDirectory() as tmp:
             fail("restart left the partial checkpoint NAME.tmp in place")
 
     # 4. jet: inflow re-seeds pending at step 21 (promotions since the last rebuild), outlet,
-    # surface tension, vibration phase; restart into another directory; keep = 1. Again with the
-    # continuity density, whose ρ is state (the checkpoint carries ρ and dρ/dt of the last pass).
-    for tag, extra in (("jet", []), ("jet, continuity density", ["--set", 'fluid.density="continuity"'])):
+    # surface tension, vibration phase; restart into another directory; keep = 1. quick.toml's
+    # continuity density, whose ρ is state (the checkpoint carries ρ and dρ/dt of the last pass);
+    # again with the summation density (no dρ/dt).
+    summation = ["--set", 'fluid.density="summation"', "--set", "fluid.tension_limit=0.0"]
+    for tag, extra in (("jet", []), ("jet, summation density", summation)):
         ref = os.path.join(tmp, "jet_ref" + str(len(extra)))
         run(["run", jet, "--out", ref, "--set", "checkpoint.every_steps=21", "--set", "checkpoint.keep=1"] + JET + extra)
         checked += 1
@@ -153,10 +156,9 @@ with tempfile.TemporaryDirectory() as tmp:
             checked += 1
             if pending == 0:
                 fail(f"{tag}: no inflow re-seed pending at step 21: the test no longer covers that state")
-            if extra:
-                checked += 1
-                if "drho" not in f["particles"]:
-                    fail(f"{tag}: the checkpoint has no drho")
+            checked += 1
+            if ("drho" in f["particles"]) != (not extra):
+                fail(f"{tag}: drho in the checkpoint: {'drho' in f['particles']}, expected {not extra}")
         out = os.path.join(tmp, "jet_restart" + str(len(extra)))
         run(["restart", ck, "--out", out])
         same(last_snapshot(ref), last_snapshot(out), f"{tag} (inflow, outlet, surface tension) restart")

@@ -3,7 +3,7 @@
 9.99 m/s; README.md). cases/jet/quick.toml with every speed scaled by 9.99/5.5: geometry.nozzle.v_ref,
 inflow.flow_rate = π R² v_ref, fluid.v_ref = 2 v_ref (centre line), c_s = 5 v_max = 100 m/s, the
 inflow ramp 100 µs · 5.5/9.99 and F = 8.4 kHz · 9.99/5.5 (f D / v of the reference, f_Ra scaling;
-with c_s ∝ v the relative flux modulation of §7.4 stays that of A0 = 22 µm at 8.4 kHz). End time
+with c_s ∝ v the relative flux modulation of §7.4 stays that of quick.toml's A0 at 8.4 kHz). End time
 150 µs · 5.5/9.99 = 82.6 µs: the same start-up as the reference in convective units."""
 import stability as st
 
@@ -17,7 +17,6 @@ overrides = [
 XFAIL = {
     "rho_all": "measured ρ in [922.4, 1107.6] kg/m³ (CI of 2026-12-15, quick.toml with c_s 55, ramp, α 0.05): the start-up at v_ref = 10 m/s compresses the capillary (README.md)",
     "rho_most": "measured worst 99.45 % within ±5 % (CI of 2026-12-15, quick.toml with c_s 55, ramp, α 0.05)",
-    "pair_fw": "fluid particles come within 0.344 dx of wall particles (CI of 2026-12-15, quick.toml with c_s 55, ramp, α 0.05)",
     "pair_ff": "fluid particles pair up at the exit and in the young jet (and in the capillary): measured min 0.044 dx; in the no-vibration run 2021 of 6696 fluid particles have a neighbour closer than 0.5 dx at 150 µs, pairs of consecutive ids down to 1e-4 dx (README.md)",
     "in_wall": "fluid particles enter the staircase of the lattice-built wall surface: r up to 1.111 R in the bore (< R + dx: the past-the-first-layer check passes) and fluid emitted by the inflow at r = 1.001 R_res at the buffer interface (README.md)",
 }
