@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Stability: the reference jet (cases/jet/quick.toml) with the strongest vibration the suite
-supports, A0 = 44 µm = 2x the §7.4 default and 1.33 × quick.toml's 33 µm (D20): a_max = A0 (2π 8.4 kHz)²
+supports, A0 = 44 µm = 2x the §7.4 default and quick.toml's own (D20): a_max = A0 (2π 8.4 kHz)²
 = 1.2e5 m/s², reservoir pressure swing ρ a L_res ≈ 0.055 MPa. 150 µs from rest (1.3 periods).
 With quick.toml's continuity density (since 2026-12-21) ρ stays in [937.7, 1050.3] kg/m³ and no fluid
 particle comes closer than 0.66 dx to a wall particle (summation density: [949.1, 1106.0], 0.34 dx).
