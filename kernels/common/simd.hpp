@@ -30,6 +30,10 @@ bool arch_available(SimdArch a);
 std::vector<SimdArch> available_archs();
 /// The widest available architecture (what SimdArch::best and the front functions run).
 SimdArch best_arch();
+/// Gives the shared j-record blocks of the SIMD stages back to the system (the next stage call
+/// maps its block again). The simulation calls it before each neighbour-list rebuild, so that the
+/// records and the rebuild's scratch are never resident together (perf/README.md "Memory").
+void release_records();
 /// Lanes of Real in one register of `a` (1 for scalar).
 int arch_lanes(SimdArch a);
 /// Row padding the neighbour search must use so that every compiled architecture sees whole

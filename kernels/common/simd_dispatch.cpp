@@ -31,13 +31,13 @@ namespace jetsph::kernels {
 #define JETSPH_DECLARE_STAGE(fn, S) \
   void fn(const S::In&, const S::Out&, const PairListView&, const S::Params&);
 #if defined(JETSPH_SIMD_HAVE_SSE4_2)
-namespace simd_sse4_2 { JETSPH_SIMD_STAGES(JETSPH_DECLARE_STAGE) }
+namespace simd_sse4_2 { JETSPH_SIMD_STAGES(JETSPH_DECLARE_STAGE) void release_records(); }
 #endif
 #if defined(JETSPH_SIMD_HAVE_AVX2)
-namespace simd_avx2 { JETSPH_SIMD_STAGES(JETSPH_DECLARE_STAGE) }
+namespace simd_avx2 { JETSPH_SIMD_STAGES(JETSPH_DECLARE_STAGE) void release_records(); }
 #endif
 #if defined(JETSPH_SIMD_HAVE_AVX512BW)
-namespace simd_avx512bw { JETSPH_SIMD_STAGES(JETSPH_DECLARE_STAGE) }
+namespace simd_avx512bw { JETSPH_SIMD_STAGES(JETSPH_DECLARE_STAGE) void release_records(); }
 #endif
 
 std::string_view arch_name(SimdArch a) {
@@ -90,6 +90,23 @@ std::vector<SimdArch> available_archs() {
 SimdArch best_arch() {
   static const SimdArch best = available_archs().back();
   return best;
+}
+
+void release_records() {
+  // Only the architectures this CPU runs: code compiled for a wider ISA may use its registers
+  // even here. The others never allocated.
+  for (SimdArch a : available_archs()) switch (a) {
+#if defined(JETSPH_SIMD_HAVE_SSE4_2)
+      case SimdArch::sse4_2: simd_sse4_2::release_records(); break;
+#endif
+#if defined(JETSPH_SIMD_HAVE_AVX2)
+      case SimdArch::avx2: simd_avx2::release_records(); break;
+#endif
+#if defined(JETSPH_SIMD_HAVE_AVX512BW)
+      case SimdArch::avx512bw: simd_avx512bw::release_records(); break;
+#endif
+      default: break;
+    }
 }
 
 int arch_lanes(SimdArch a) {

@@ -15,6 +15,7 @@
 /// sqrt and division become rsqrt + Newton steps (rsqrt_nr).
 #pragma once
 #include <immintrin.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <cstddef>
@@ -209,13 +210,16 @@ inline void require_lanes(const PairListView& list, const char* stage) {
                                 std::to_string(W) + " lanes of this architecture");
 }
 
-/// Packed j-records, one 64-byte aligned block per architecture shared by every stage: a stage
+/// Packed j-records, one page-aligned block per architecture shared by every stage: a stage
 /// packs its records at entry and reads them only until it returns, and the simulation runs one
 /// stage at a time (stages are not re-entrant), so no two stages need theirs at once. Sharing
 /// keeps the largest stage's records (momentum: 12 Reals per particle) instead of the sum over
 /// stages (~37 Reals per particle with free surface and walls; perf/README.md "Memory").
-/// A raw block rather than a std::vector, so that no std::vector member compiled with this
-/// architecture's flags is shared with other objects.
+/// The block is an anonymous mapping of its own (mmap), so that release() gives its pages back to
+/// the system for certain: the simulation releases it while the neighbour list is rebuilt, whose
+/// scratch would otherwise be resident beside it (release_records(); the peak memory is then the
+/// larger of the two, not their sum). A raw block rather than a std::vector, so that no
+/// std::vector member compiled with this architecture's flags is shared with other objects.
 class RecordArena {
  public:
   RecordArena() = default;
@@ -223,23 +227,25 @@ class RecordArena {
   RecordArena& operator=(const RecordArena&) = delete;
   ~RecordArena() { release(); }
   Real* get(Index n_index, int stride) {
-    const std::size_t need = std::size_t(n_index) * std::size_t(stride);
-    if (need > size_) {
+    const std::size_t bytes = std::size_t(n_index) * std::size_t(stride) * sizeof(Real);
+    if (bytes > bytes_) {
       release();
-      p_ = static_cast<Real*>(::operator new(need * sizeof(Real), std::align_val_t{simd_alignment}));
-      size_ = need;
+      void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (p == MAP_FAILED) throw std::bad_alloc();
+      p_ = static_cast<Real*>(p);  // page-aligned, so simd_alignment-aligned
+      bytes_ = bytes;
     }
     return p_;
   }
+  void release() {
+    if (p_) ::munmap(p_, bytes_);
+    p_ = nullptr;
+    bytes_ = 0;
+  }
 
  private:
-  void release() {
-    if (p_) ::operator delete(p_, std::align_val_t{simd_alignment});
-    p_ = nullptr;
-    size_ = 0;
-  }
   Real* p_ = nullptr;
-  std::size_t size_ = 0;
+  std::size_t bytes_ = 0;
 };
 
 inline RecordArena& record_arena() {

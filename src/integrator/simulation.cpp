@@ -18,6 +18,7 @@
 #include "geometry/blocks.hpp"
 #include "geometry/nozzle.hpp"
 #include "io/snapshot.hpp"
+#include "kernels/common/simd.hpp"
 #include "kernels/density/continuity.hpp"
 #include "kernels/density/density_sum.hpp"
 #include "kernels/momentum/momentum.hpp"
@@ -246,6 +247,7 @@ void Simulation::rebuild_lists() {
   // Periodic wrap first, so that each particle goes to the slab its wrapped position lies in.
   search_->wrap_positions(store_);
   decomp_->migrate(store_);
+  kernels::release_records();  // the records are packed again by every stage; not resident beside the rebuild's scratch
   search_->rebuild(store_);
 }
 

@@ -75,8 +75,10 @@ struct CellOrderedPositions {
   }
 };
 
-/// Scratch arrays of a rebuild, kept between rebuilds (no allocation, page faults or zero fill
-/// per rebuild; the peak memory is the same, perf/README.md "Memory").
+/// Scratch arrays of a rebuild, freed when it ends: between rebuilds the SIMD stages' j-records
+/// take their place (kernels::release_records() gives those back before a rebuild), so the peak
+/// memory holds the larger of the two, not both (perf/README.md "Memory"). The price is the page
+/// faults of ~50 B per particle per rebuild, well under 1 % of a rebuild.
 struct NeighbourSearch::Scratch {
   std::vector<std::size_t> cell;
   CellBuckets buckets;
@@ -263,6 +265,7 @@ void NeighbourSearch::rebuild(ParticleStore& store) {
     }
   }
   build_list(store, grid);
+  *scratch_ = Scratch{};
   timings_.sort = std::chrono::duration<double>(t1 - t0).count();
   timings_.ghosts = std::chrono::duration<double>(t2 - t1).count();
   timings_.list = seconds_since(t2);
