@@ -10,6 +10,10 @@ and records the error against theory and the cost of every run:
   rp    cases/validation/rayleigh_plateau: growth rate of the volume mode A(t) (every 10 µs) vs
         Weber's E34, least-squares slope of ln A over 1.5 A(0) <= A < 0.3 R_eq, as
         tests/physics/test_rayleigh_plateau.cpp does.
+  jet   cases/jet/quick.toml: mean main-droplet diameter vs E37 with the measured flux, from the
+        run's own summary.json (physics.md §11), with L_b/D and the drop count beside it. Opt-in
+        (--cases jet): each run is a whole quick jet (~15-25 min at 1 thread), so only the settings
+        of Case.only run.
 
 Settings: resolution (domain.spacing), precision (build/release vs build/release-float), kernel
 (domain.kernel), sound speed factor (fluid.sound_speed = factor x the E4 value of the baseline),
@@ -129,12 +133,18 @@ def measure_drop(run_dir: Path, dx: float) -> dict:
             "samples": int(len(t)), "R_m": R, "n0": n, "n_end": len(snaps[-1][1])}
 
 
+JET_MIN_DROPS = 5  # fewer main drops than this: the mean says nothing about the train
+
+
 def validity(rec: dict) -> str:
     """The test's acceptance of a drop fit (test_oscillating_drop.cpp): residual < 0.25 amplitude,
     at least two periods, ω inside the searched range. A run that fails it did not oscillate as an
-    n = 2 mode; it gets no error figure and is left off the front."""
-    if rec.get("status") != "ok" or rec["case"] != "drop":
+    n = 2 mode; it gets no error figure and is left off the front. A jet run needs at least
+    JET_MIN_DROPS main drops."""
+    if rec.get("status") != "ok" or rec["case"] not in ("drop", "jet"):
         return rec.get("status", "")
+    if rec["case"] == "jet":
+        return "ok" if rec["main_count"] >= JET_MIN_DROPS else f"{rec['main_count']} main drops (< {JET_MIN_DROPS})"
     if rec["fit_rms_over_amp"] >= 0.25:
         return f"not a damped cosine (fit rms/amp = {rec['fit_rms_over_amp']:.2f})"
     if rec["periods"] < 2 or not 0.5 <= rec["value"] / rec["theory"] <= 1.5:
@@ -176,6 +186,19 @@ def measure_rp(run_dir: Path, dx: float) -> dict:
             "A0_m": A0, "R_eq_m": R_eq, "kR": x, "n0": n, "n_end": int((snaps[-1][2] == 0).sum())}
 
 
+def measure_jet(run_dir: Path, dx: float) -> dict:
+    """The run's own analysis (summary.json, cases/jet/README.md): D_V mean of the main drops
+    against E37 with the measured flux; L_b/D and the L_b period against 1/F beside it."""
+    j = json.loads((run_dir / "summary.json").read_text())
+    dr, th, bu = j["droplets"], j["theory"], j["breakup"]
+    if dr["mean_diameter_um"] is None or th["diameter_um"] is None:
+        raise RuntimeError(f"no main drop measured ({dr['main_count']} main, {dr['satellite_count']} satellites)")
+    return {"value": dr["mean_diameter_um"], "theory": th["diameter_um"],
+            "err_pct": 100 * (dr["mean_diameter_um"] / th["diameter_um"] - 1),
+            "ci95_um": dr["ci95_um"], "main_count": dr["main_count"], "satellite_count": dr["satellite_count"],
+            "length_over_D": bu["length_over_D"], "period_rel_error_pct": bu["period_rel_error_pct"]}
+
+
 # ----------------------------------------------------------------------------------------------
 # The sweep
 # ----------------------------------------------------------------------------------------------
@@ -189,6 +212,7 @@ class Case:
     quick_ladder: list[float]
     measure: object
     what: str
+    only: frozenset[str] | None = None  # the settings this case runs (None: all)
 
 
 CASES = {
@@ -197,13 +221,18 @@ CASES = {
     "drop": Case("drop", "cases/validation/oscillating_drop/oscillating_drop.toml", 1.0e-5,
                  ["run.output_interval=4e-6"],
                  {1.6e-5: [], 1.3333333e-5: [], 1.0e-5: [], 8.0e-6: [], 6.6666667e-6: []},
-                 [1.6e-5, 1.3333333e-5, 1.0e-5, 8.0e-6, 6.6666667e-6], measure_drop, "omega (n = 2, Rayleigh/Lamb)"),
+                 [1.6e-5, 1.3333333e-5, 1.0e-5, 8.0e-6, 6.6666667e-6], measure_drop, "omega (n = 2, Rayleigh/Lamb) [1/s]"),
     # R0 = 75 µm, λ = 675 µm: dx must divide λ and the centre z_c = 337.5 µm must be a cell corner:
     # dx = 15 (R0 = 5 dx, baseline), 12.5 (6 dx), 11.25 (6.7 dx), 7.5 µm (10 dx). 10 µm does not fit.
     "rp": Case("rp", "cases/validation/rayleigh_plateau/rayleigh_plateau.toml", 1.5e-5,
                ["run.output_interval=1e-5"],
                {1.5e-5: [], 1.25e-5: [], 1.125e-5: [], 7.5e-6: []},
-               [1.5e-5, 1.25e-5, 1.125e-5], measure_rp, "growth rate (E34)"),
+               [1.5e-5, 1.25e-5, 1.125e-5], measure_rp, "growth rate (E34) [1/s]"),
+    # The quick jet as `make run` runs it (snapshots off: the analysis runs on the fly). A finer dx
+    # (12.5 µm: ×1.7 particles, ×1.2 steps) costs ≈ 2 h at 1 thread: not in the study.
+    "jet": Case("jet", "cases/jet/quick.toml", 1.5e-5, ["output.snapshots=false"], {1.5e-5: []}, [1.5e-5],
+                measure_jet, "main-drop diameter D_V vs E37 [µm]",
+                frozenset({"baseline", "float", "dt_x1.5", "cs_x1.5"})),
 }
 
 JOBS = 1  # simulations running at once (--jobs), recorded with every run
@@ -243,7 +272,7 @@ def settings(quick: bool) -> list[Setting]:
         s += [Setting(key, f"skin_{v:g}", "Verlet skin", f"{v:g} dx", skin=v) for v in skins]
         s += [Setting(key, f"dx_{d * 1e6:.4g}um", "resolution", f"dx = {d * 1e6:.4g} um", dx=d)
               for d in ladder if abs(d - case.dx0) > 1e-12]
-        out += s
+        out += [st for st in s if case.only is None or st.name in case.only]
     # Cheap and central runs first, so that a cut-off batch still holds the baselines.
     order = {"baseline": 0, "precision": 1, "kernel": 2, "Verlet skin": 3, "sound speed": 4,
              "time-step factor": 5, "resolution": 6, "repeat": 7}
@@ -416,7 +445,7 @@ def report(work: Path, out: Path, names: set[tuple[str, str]] | None):
     for c, rs in by_case.items():
         base = next((r for r in rs if r["setting"] == "baseline" and "particle_steps_per_cpu_s" in r), None)
         lines.append(f"\n### {c}: {CASES[c].what}\n")
-        lines.append("| setting | particles (lost) | steps | measured / theory [1/s] | error % | wall s | CPU s | "
+        lines.append("| setting | particles (lost) | steps | measured / theory | error % | wall s | CPU s | "
                      "p-steps/s (CPU) | vs baseline | front (CPU / wall) |")
         lines.append("|---|---|---|---|---|---|---|---|---|---|")
         for r in rs:
@@ -426,6 +455,8 @@ def report(work: Path, out: Path, names: set[tuple[str, str]] | None):
             err = fmt(r.get("err_pct"), "+.1f")
             if r["case"] == "drop" and r.get("status") == "ok":
                 err += f" (β {r['beta_err_pct']:+.0f})"
+            if r["case"] == "jet" and "main_count" in r:
+                err += f" ({r['main_count']} + {r['satellite_count']} sat, L_b/D {fmt(r['length_over_D'], '.1f')})"
             lost = f" ({r['n0'] - r['n_end']})" if "n0" in r else ""
             lines.append(f"| {r['setting']} ({r['level']}) | {fmt(r.get('n0', r.get('particles')), 'd')}{lost} | {fmt(r.get('steps'), 'd')} | "
                          f"{meas} | {err} | {fmt(r.get('wall_s'), '.1f')} | {fmt(r.get('cpu_s'), '.1f')} | "

@@ -367,7 +367,7 @@ void DropletTracker::update(double t, const DropletCensus& census) {
     ms.n = comp.n;
     ms.d_v = comp.d_v;
     ms.d_box = comp.d_box;
-    ms.satellite = comp.d_box < p_.satellite_diameter;
+    ms.satellite = diameter(comp, p_.measure) < p_.satellite_diameter;
     ms.centroid = comp.centroid;
     ms.velocity = comp.velocity;
     ms.v_z_centroid = (z1 - z0) / (t - *t_prev_);

@@ -68,6 +68,13 @@ struct Component {
   bool flying = false;          // N < n_min (never set on the nozzle component)
 };
 
+/// The diameter that classifies drops (satellite or main) and makes their mean: D_V compares with
+/// E37 and is independent of shape; D_box is the paper's (§11). One measure for both, so that a
+/// drop counted as a main drop is one whose mean contribution is ≥ the satellite threshold.
+enum class DiameterMeasure { volume, box };
+inline double diameter(double d_v, double d_box, DiameterMeasure m) { return m == DiameterMeasure::box ? d_box : d_v; }
+inline double diameter(const Component& c, DiameterMeasure m) { return diameter(c.d_v, c.d_box, m); }
+
 struct DropletCensus {
   double dx = 0;                        // [m]
   Index n_min = 20;                     // [-]
@@ -112,7 +119,8 @@ class DropletTracker {
  public:
   struct Params {
     double z_station = 0;                // measuring plane [m]
-    double satellite_diameter = 180e-6;  // D_box below this is a satellite [m] (§11, paper)
+    double satellite_diameter = 180e-6;  // a diameter below this is a satellite [m] (§11, paper)
+    DiameterMeasure measure = DiameterMeasure::volume;  // which diameter (§11 uses D_box)
     double t_exclude = 0;                // t_b is searched from this time on [s]
   };
   struct Measurement {
@@ -122,7 +130,7 @@ class DropletTracker {
     Index n = 0;                   // particle count [-]
     double d_v = 0;                // [m]
     double d_box = 0;              // [m]
-    bool satellite = false;        // d_box < satellite_diameter
+    bool satellite = false;        // diameter(measure) < satellite_diameter
     Vec3 centroid;                 // [m]
     std::optional<Vec3> velocity;  // mean particle velocity, when the census had velocities [m s^-1]
     double v_z_centroid = 0;       // centroid displacement / census interval [m s^-1]

@@ -89,10 +89,13 @@ std::optional<JetAnalysisParams> read_jet_analysis(scene::Scene& scene, const Je
   p.n_min = static_cast<Index>(t.get_int("n_min", 20, Range::closed(1, 1e9),
                                          "components with fewer particles are flying particles"));
   p.satellite_diameter = t.get_real("satellite_diameter", 180e-6, "m", Range::positive(),
-                                    "drops with D_box below this are satellites (paper: 180 µm)");
-  p.use_box_diameter = t.get_choice("diameter", "volume", {"volume", "box"},
-                                    "mean droplet diameter from D_V (volume, compares with E37) or D_box "
-                                    "(the paper's)") == "box";
+                                    "drops whose `diameter` is below this are satellites (paper: 180 µm)");
+  p.diameter = t.get_choice("diameter", "volume", {"volume", "box"},
+                            "the diameter that classifies satellites and makes the mean: D_V (volume, "
+                            "compares with E37, any shape) or D_box (the paper's; counts a stretched "
+                            "ligament as a main drop, cases/jet/README.md finding 10)") == "box"
+                   ? DiameterMeasure::box
+                   : DiameterMeasure::volume;
   return p;
 }
 
@@ -282,6 +285,7 @@ void JetMonitor::fix_station(double t) {
   DropletTracker::Params tp;
   tp.z_station = *station_z_;
   tp.satellite_diameter = p_.satellite_diameter;
+  tp.measure = p_.diameter;
   tp.t_exclude = 0;
   tracker_.emplace(tp);
 }
@@ -307,7 +311,7 @@ void JetMonitor::sample(double t, particles::ParticleStore& store, const physics
   s.components = static_cast<Index>(census.components.size());
   s.drops = census.n_drops;
   for (const Index k : census.drops())
-    if (census.components[static_cast<std::size_t>(k)].d_box < p_.satellite_diameter) ++s.satellites;
+    if (diameter(census.components[static_cast<std::size_t>(k)], p_.diameter) < p_.satellite_diameter) ++s.satellites;
   s.flying_particles = census.flying_particles;
   s.flying_fragments = census.flying_fragments;
   s.nozzle_particles = census.nozzle >= 0 ? census.components[static_cast<std::size_t>(census.nozzle)].n : 0;
@@ -380,6 +384,7 @@ void JetMonitor::restore(State s) {
     DropletTracker::Params tp;  // as fix_station builds it
     tp.z_station = *station_z_;
     tp.satellite_diameter = p_.satellite_diameter;
+    tp.measure = p_.diameter;
     tp.t_exclude = 0;
     tracker_.emplace(tp, std::move(*s.tracker));
   }

@@ -97,9 +97,9 @@ struct JetAnalysisParams {
   double t_exclude = 0;                // start-up exclusion [s]
   double link_factor = 1.5;            // ℓ / dx [-]
   Index n_min = 20;                    // [-]
-  double satellite_diameter = 180e-6;  // D_box threshold [m]
+  double satellite_diameter = 180e-6;  // threshold on the `diameter` measure [m]
   double z_exit = 0;                   // exit plane [m]
-  bool use_box_diameter = false;       // droplet mean from D_box (the paper's) instead of D_V
+  DiameterMeasure diameter = DiameterMeasure::volume;  // satellites and the mean from D_V, or D_box (the paper's)
 };
 
 /// Reads [analysis]; nullopt when the table is absent (and the scene is not documenting).
@@ -124,7 +124,7 @@ class JetMonitor final : public integrator::Observer, public io::Checkpointable 
     double breakup_length = 0;  // L_b [m]
     Index components = 0;       // all components (nozzle, drops, flying)
     Index drops = 0;            // detached, N ≥ N_min
-    Index satellites = 0;       // of the drops, D_box < satellite_diameter
+    Index satellites = 0;       // of the drops, diameter < satellite_diameter
     Index flying_particles = 0;
     Index flying_fragments = 0;
     Index nozzle_particles = 0;

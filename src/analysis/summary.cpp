@@ -207,9 +207,9 @@ Summary make_summary(const RunInfo& run, const JetMonitor* mon, const std::optio
   s.n_min = p.n_min;
   s.satellite_diameter = p.satellite_diameter;
   s.samples = static_cast<long long>(mon->history().size());
-  s.diameter_measure = p.use_box_diameter ? "box" : "volume";
+  s.diameter_measure = p.diameter == DiameterMeasure::box ? "box" : "volume";
 
-  // Droplets: counted = born after the tracker's first census; satellites by D_box (§11).
+  // Droplets: counted = born after the tracker's first census; satellites by the same measure as the mean.
   std::vector<double> d, dv, dbox;
   for (const auto& m : mon->measurements()) {
     ++s.measured;
@@ -223,7 +223,7 @@ Summary make_summary(const RunInfo& run, const JetMonitor* mon, const std::optio
     }
     dv.push_back(m.d_v);
     dbox.push_back(m.d_box);
-    d.push_back(p.use_box_diameter ? m.d_box : m.d_v);
+    d.push_back(diameter(m.d_v, m.d_box, p.diameter));
   }
   s.main_count = static_cast<long long>(d.size());
   s.mean_d = stats::mean(d);
@@ -449,14 +449,15 @@ std::string to_markdown(const Summary& s) {
         "## Droplets (measured once at z = {} mm{}, after t_exclude = {} ms)\n\n"
         "| quantity | value |\n|---|---|\n"
         "| drops measured / excluded (start-up) | {} / {} |\n"
-        "| main drops, satellites (D_box < {} µm) | {}, {} |\n"
+        "| main drops, satellites ({} < {} µm) | {}, {} |\n"
         "| mean diameter ({}) ± 95 % interval | {} ± {} µm (s = {} µm) |\n"
         "| mean D_V, mean D_box | {} µm, {} µm |\n"
         "| theory E37 with measured Q = {} m³/s | {} µm (error {} %) |\n"
         "| theory E37 with nominal Q = {} m³/s | {} µm |\n"
         "| paper (Table 2 at this f) | {} µm ± {} (error {} %) |\n\n",
         md(s.station_z * 1e3), s.station_auto ? (s.station_clamped ? ", auto, clamped above the outlet" : ", auto") : "",
-        md(s.t_exclude * 1e3), s.measured, s.excluded, md(s.satellite_diameter * um), s.main_count, s.satellite_count,
+        md(s.t_exclude * 1e3), s.measured, s.excluded, s.diameter_measure == "box" ? "D_box" : "D_V",
+        md(s.satellite_diameter * um), s.main_count, s.satellite_count,
         s.diameter_measure, md(s.mean_d * um, "{:.1f}"), md(s.ci95 * um, "{:.1f}"), md(s.std_d * um, "{:.1f}"),
         md(s.mean_dv * um, "{:.1f}"), md(s.mean_dbox * um, "{:.1f}"), md(s.flow_rate), md(s.d_theory * um, "{:.1f}"),
         md(s.rel_error_pct, "{:.2f}"), md(s.flow_rate_nominal), md(s.d_theory_nominal * um, "{:.1f}"),

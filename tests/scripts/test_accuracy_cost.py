@@ -2,7 +2,8 @@
 """perf/accuracy_cost/accuracy_cost.py, the parts that decide the study's numbers, on synthetic data
 (no simulation): the damped-cosine fit recovers a known (ω, β) from a noisy signal sampled like the
 drop runs; the drop-fit acceptance rejects a signal that is not a damped cosine; the Pareto front
-keeps exactly the non-dominated runs; the one-factor-at-a-time overrides change one setting only."""
+keeps exactly the non-dominated runs; the one-factor-at-a-time overrides change one setting only;
+the jet measure reads summary.json and rejects runs with too few main drops."""
 import math
 import os
 import sys
@@ -65,7 +66,32 @@ for quick in (True, False):
     names = [(s.case, s.name) for s in ac.settings(quick)]
     check(len(names) == len(set(names)), "duplicate setting names")
 
+# 5. Jet: the measure reads the run's summary.json; a run with too few main drops has no error figure.
+import json  # noqa: E402
+import tempfile  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+with tempfile.TemporaryDirectory() as d:
+    summ = {"droplets": {"mean_diameter_um": 270.0, "ci95_um": 3.0, "main_count": 9, "satellite_count": 20},
+            "theory": {"diameter_um": 280.0}, "breakup": {"length_over_D": 16.5, "period_rel_error_pct": 2.0}}
+    (Path(d) / "summary.json").write_text(json.dumps(summ))
+    m = ac.measure_jet(Path(d), 1.5e-5)
+    check(abs(m["err_pct"] - 100 * (270 / 280 - 1)) < 1e-12, f"jet error {m['err_pct']}")
+    rec = {"case": "jet", "status": "ok", **m}
+    check(ac.validity(rec) == "ok", f"a 9-drop jet was rejected: {ac.validity(rec)}")
+    rec["main_count"] = ac.JET_MIN_DROPS - 1
+    check(ac.validity(rec) != "ok", "a jet with too few main drops was accepted")
+    summ["droplets"]["mean_diameter_um"] = None
+    (Path(d) / "summary.json").write_text(json.dumps(summ))
+    try:
+        ac.measure_jet(Path(d), 1.5e-5)
+        check(False, "a jet without main drops was measured")
+    except RuntimeError:
+        pass
+check({s.name for s in ac.settings(True) if s.case == "jet"} == set(ac.CASES["jet"].only),
+      "the jet runs other settings than Case.only")
+
 if failures:
     print("\n".join(failures))
     sys.exit(1)
-print("accuracy_cost: fit, acceptance, Pareto front and one-factor-at-a-time overrides ok")
+print("accuracy_cost: fit, acceptance, Pareto front, one-factor-at-a-time overrides and the jet measure ok")

@@ -416,7 +416,7 @@ TEST(DropletTracker, MeasuresEachDropExactlyOnceAtTheStation) {
   c.sphere({40 * dx, 0, -100 * dx}, 9 * dx);  // D_box = 190 µm: not a satellite
   for (auto& v : c.vz) v = Real(-4.0);
   const double z_station = -110.25 * dx, dt = 1e-6, step = 2 * dx;
-  DropletTracker tr({.z_station = z_station});
+  DropletTracker tr({.z_station = z_station, .measure = DiameterMeasure::box});
   double t = 0;
   // Down through the station, back up across it, and down again: one measurement each.
   const int moves[] = {-1, -1, -1, -1, -1, -1, -1, -1, +1, +1, +1, +1, +1, +1, -1, -1, -1, -1, -1, -1};
@@ -446,6 +446,35 @@ TEST(DropletTracker, MeasuresEachDropExactlyOnceAtTheStation) {
   EXPECT_FALSE(large.satellite);
   EXPECT_DOUBLE_EQ(small.d_v, volume_diameter(n, dx));
   EXPECT_NE(small.serial, large.serial);
+}
+
+// A stretched ligament (three 3 × 3 arms along x, y and z, like a thread crossing the station
+// obliquely) has the bounding box of a main drop and the volume of a satellite: D_box = 20 dx =
+// 200 µm ≥ 180 µm, D_V = 9.75 dx = 97.5 µm. The volume measure calls it a satellite, the box
+// measure a main drop (cases/jet/README.md finding 10: such ligaments pulled the mean 13 % down).
+TEST(DropletTracker, SatelliteByTheChosenMeasure) {
+  for (const DiameterMeasure measure : {DiameterMeasure::volume, DiameterMeasure::box}) {
+    Cloud c;
+    const double z0 = -100 * dx;
+    Index n = c.block({0, 0, z0}, 20, 3, 3);
+    n += c.block({17 * dx, 3 * dx, z0}, 3, 17, 3);
+    n += c.block({17 * dx, 17 * dx, z0 + 3 * dx}, 3, 3, 17);
+    ASSERT_EQ(n, 486);
+    const double z_station = z0 - 5 * dx;  // the centroid starts at z0 + 4.1 dx: crosses at k = 5
+    DropletTracker tr({.z_station = z_station, .measure = measure});
+    tr.update(0, find_droplets(c.input(), params()));
+    for (int k = 1; k <= 8; ++k) {
+      c.translate(0, 0, -2 * dx);
+      tr.update(k * 1e-6, find_droplets(c.input(), params()));
+    }
+    ASSERT_EQ(tr.measurements().size(), 1u);
+    const auto& m = tr.measurements()[0];
+    EXPECT_NEAR(m.d_box, 20 * dx, stored_tol(1e-12, 120 * dx));
+    EXPECT_DOUBLE_EQ(m.d_v, volume_diameter(n, dx));
+    EXPECT_LT(m.d_v, 180e-6);
+    EXPECT_GE(m.d_box, 180e-6);
+    EXPECT_EQ(m.satellite, measure == DiameterMeasure::volume);
+  }
 }
 
 TEST(DropletTracker, MergeAndSplitFollowTheLargestOverlap) {

@@ -355,6 +355,9 @@ TEST(JetMonitor, AnalysisTableDefaultsAndChecks) {
   EXPECT_EQ(p->n_min, 20);
   EXPECT_DOUBLE_EQ(p->link_factor, 1.5);
   EXPECT_DOUBLE_EQ(p->satellite_diameter, 180e-6);
+  EXPECT_EQ(p->diameter, DiameterMeasure::volume);
+  auto box = scene::Scene::from_string("[analysis]\ndiameter = \"box\"\n");
+  EXPECT_EQ(read_jet_analysis(box, st, 5e-3)->diameter, DiameterMeasure::box);
   st.frequency = 1000;  // 1/(20 F) = 50 µs > 5 µs
   auto s2 = scene::Scene::from_string("[analysis]\n");
   EXPECT_NEAR(read_jet_analysis(s2, st, 5e-3)->sample_interval, 5e-6, 1e-15);
