@@ -2,6 +2,7 @@
 /// summary.json / summary.md of a run (summary.hpp; physics.md §9.1, §9.2 E35/E37, §9.3 E38, §11).
 #include "analysis/summary.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -210,7 +211,7 @@ Summary make_summary(const RunInfo& run, const JetMonitor* mon, const std::optio
   s.diameter_measure = p.diameter == DiameterMeasure::box ? "box" : "volume";
 
   // Droplets: counted = born after the tracker's first census; satellites by the same measure as the mean.
-  std::vector<double> d, dv, dbox;
+  std::vector<double> d, dv, dbox, t_cross;
   for (const auto& m : mon->measurements()) {
     ++s.measured;
     if (!mon->counted(m)) {
@@ -224,6 +225,7 @@ Summary make_summary(const RunInfo& run, const JetMonitor* mon, const std::optio
     dv.push_back(m.d_v);
     dbox.push_back(m.d_box);
     d.push_back(diameter(m.d_v, m.d_box, p.diameter));
+    t_cross.push_back(m.t_cross);
   }
   s.main_count = static_cast<long long>(d.size());
   s.mean_d = stats::mean(d);
@@ -231,6 +233,8 @@ Summary make_summary(const RunInfo& run, const JetMonitor* mon, const std::optio
   s.ci95 = stats::confidence_half_width(d);
   s.mean_dv = stats::mean(dv);
   s.mean_dbox = stats::mean(dbox);
+  const auto [t_first, t_last] = std::minmax_element(t_cross.begin(), t_cross.end());
+  s.train_period = t_cross.size() >= 2 ? (*t_last - *t_first) / double(t_cross.size() - 1) : nan;
 
   // Theory: E37 with the flux measured through the exit plane after the start-up (the whole run
   // if nothing was sampled after it).
@@ -281,6 +285,7 @@ Summary make_summary(const RunInfo& run, const JetMonitor* mon, const std::optio
   s.period = ld.size() >= 8 ? stats::dominant_period(ld, (tt.back() - tt.front()) / double(tt.size() - 1)) : nan;
   s.vibration_period = j.frequency > 0 ? 1 / j.frequency : nan;
   s.period_rel_error_pct = 100 * stats::relative_error(s.period, s.vibration_period);
+  s.train_period_rel_error_pct = 100 * stats::relative_error(s.train_period, s.vibration_period);
   s.t_b = mon->breakup_time().value_or(nan);
   s.t_b_lower = mon->breakup_time_lower().value_or(nan);
 
@@ -402,7 +407,9 @@ std::string to_json(const Summary& s) {
                     {"mean_volume_diameter_um", jnum(s.mean_dv * um)},
                     {"mean_box_diameter_um", jnum(s.mean_dbox * um)},
                     {"diameter_rel_error_pct", jnum(s.rel_error_pct)},
-                    {"paper_rel_error_pct", jnum(s.paper_rel_error_pct)}}});
+                    {"paper_rel_error_pct", jnum(s.paper_rel_error_pct)},
+                    {"train_period_s", jnum(s.train_period)},
+                    {"train_period_rel_error_pct", jnum(s.train_period_rel_error_pct)}}});
     out.push_back({"theory",
                    {{"flow_rate_m3s", jnum(s.flow_rate)},
                     {"flow_rate_from_s", jnum(s.flow_rate_from)},
@@ -454,14 +461,16 @@ std::string to_markdown(const Summary& s) {
         "| mean D_V, mean D_box | {} µm, {} µm |\n"
         "| theory E37 with measured Q = {} m³/s | {} µm (error {} %) |\n"
         "| theory E37 with nominal Q = {} m³/s | {} µm |\n"
-        "| paper (Table 2 at this f) | {} µm ± {} (error {} %) |\n\n",
+        "| paper (Table 2 at this f) | {} µm ± {} (error {} %) |\n"
+        "| main-drop spacing at the station vs 1/F | {} µs ({} %) |\n\n",
         md(s.station_z * 1e3), s.station_auto ? (s.station_clamped ? ", auto, clamped above the outlet" : ", auto") : "",
         md(s.t_exclude * 1e3), s.measured, s.excluded, s.diameter_measure == "box" ? "D_box" : "D_V",
         md(s.satellite_diameter * um), s.main_count, s.satellite_count,
         s.diameter_measure, md(s.mean_d * um, "{:.1f}"), md(s.ci95 * um, "{:.1f}"), md(s.std_d * um, "{:.1f}"),
         md(s.mean_dv * um, "{:.1f}"), md(s.mean_dbox * um, "{:.1f}"), md(s.flow_rate), md(s.d_theory * um, "{:.1f}"),
         md(s.rel_error_pct, "{:.2f}"), md(s.flow_rate_nominal), md(s.d_theory_nominal * um, "{:.1f}"),
-        md(s.paper_d * um, "{:.1f}"), md(s.paper_std * um, "{:.1f}"), md(s.paper_rel_error_pct, "{:.2f}"));
+        md(s.paper_d * um, "{:.1f}"), md(s.paper_std * um, "{:.1f}"), md(s.paper_rel_error_pct, "{:.2f}"),
+        md(s.train_period * 1e6, "{:.2f}"), md(s.train_period_rel_error_pct, "{:.2f}"));
     o += fmt::format(
         "## Break-up\n\n| quantity | value |\n|---|---|\n"
         "| L_b/D mean ± s ({} samples after t_exclude) | {} ± {} |\n"

@@ -111,6 +111,9 @@ struct Summary {
   double mean_dv = 0, mean_dbox = 0;       // [m]
   double rel_error_pct = 0;                // |D − D_E37| / D_E37 [%]
   double paper_rel_error_pct = 0;          // |D − D_paper| / D_paper [%]
+  // Mean spacing of the main drops' station crossings, (t_last − t_first)/(n − 1), against 1/F:
+  // the period of the droplet train itself (breakup.period_s is L_b's, which pinch-off jitter blurs).
+  double train_period = 0, train_period_rel_error_pct = 0;  // [s], [%]
   // theory
   double flow_rate = 0, flow_rate_from = 0, flow_rate_nominal = 0;  // measured Q [m³/s], window start [s]
   double d_theory = 0, d_theory_nominal = 0, wavelength = 0;         // E37 [m], λ = v/F [m]

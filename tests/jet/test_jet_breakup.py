@@ -2,7 +2,7 @@
 """The jet end to end, shortened (label jet; issue 4): cases/jet/quick.toml with a jet region of
 10 D and a strong vibration (A0 = 110 µm) so that it breaks up within 0.6 ms, run through
 `jetsph run` with the on-the-fly analysis, with the paper's summation density E10 + C_i and Tait's
-own tension (quick.toml runs the continuity density with the tension capped at 5 kPa: with those and
+own tension (quick.toml runs the continuity density with the tension capped, at 5 kPa then: with those and
 A0 = 110 µm the start-up sprays, t_b = 35 µs, ρ down to 528 kg/m³ in stretched fragments, 99.88 %
 of the fluid within ±10 %, measured 2026-12-21; the quick case's own physics is what `make run`
 measures). Asserts that
@@ -23,7 +23,7 @@ measures). Asserts that
      stays within ±10 % of rho0 for 99.9 % of the fluid particles at the end (those within R_c of
      the outlet plane left out: their kernel sums are cut by the outlet): A0 = 110 µm swings the
      reservoir pressure by ρ a L_res ≈ 0.14 MPa, 4.6 % of ρ0 c_s² at c_s = 55 m/s, so ±5 % is the
-     quick case's criterion (A0 = 44 µm), not this one's (measured: 99.27 % within ±5 %).
+     quick case's criterion (A0 = 33 µm), not this one's (measured: 99.27 % within ±5 %).
 The droplet finder itself is checked on constructed particle sets in tests/unit/test_droplets.cpp."""
 import csv
 import glob

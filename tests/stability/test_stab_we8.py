@@ -18,6 +18,6 @@ overrides = [
 XFAIL = {
     "pair_ff": "fluid particles pair up (tensile pairing, cases/jet/README.md): measured min 0.023 dx (CI of 2026-12-15, quick.toml with c_s 55, ramp, α 0.05)",
     "in_wall": "fluid enters the staircase notches of the lattice-built wall: 380 particle-snapshots, r up to 1.046 R in the bore (< R + dx) (CI of 2026-12-15, quick.toml with c_s 55, ramp, α 0.05)",
-    "pair_fw": "fluid particles come within 0.487 dx of wall particles with quick.toml's A0 = 44 µm and continuity density (2026-12-21; 0.493 dx at A0 = 33 µm, 0.501 at 22 µm, 0.68 with the summation density; README.md)",
+    "pair_fw": "fluid particles come within 0.495 dx of wall particles with quick.toml's A0 = 33 µm, 2.5 kPa cap and continuity density (2026-12-22; 0.487 dx at 44 µm / 5 kPa, 0.501 at 22 µm, 0.68 with the summation density; README.md)",
 }
 st.jet_case("We8", overrides, 1.996, st.FULL_NOZZLE, xfail=XFAIL)

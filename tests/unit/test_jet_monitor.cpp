@@ -237,10 +237,18 @@ TEST(JetMonitor, SummaryOfTheConstructedHistory) {
   EXPECT_EQ(s.ld_samples, 12);
   EXPECT_DOUBLE_EQ(s.t_b, 1 * us);
   EXPECT_TRUE(std::isnan(s.period));  // constant L_b: no dominant period
+  // The train's period: the two main drops' station crossings, B then C two samples later.
+  std::vector<double> tc;
+  for (const auto& m : mon.measurements())
+    if (mon.counted(m) && !m.satellite) tc.push_back(m.t_cross);
+  ASSERT_EQ(tc.size(), 2u);
+  EXPECT_GT(std::abs(tc[1] - tc[0]), 0.5 * us);
+  EXPECT_DOUBLE_EQ(s.train_period, std::abs(tc[1] - tc[0]));
+  EXPECT_NEAR(s.train_period_rel_error_pct, 100 * std::abs(s.train_period * 8400 - 1), 1e-9);
   // JSON: the documented keys with their values, NaN as null.
   const std::string j = to_json(s);
   for (const char* key : {"\"main_count\": 2", "\"satellite_count\": 1", "\"mean_diameter_um\": ", "\"ci95_um\": ",
-                          "\"diameter_rel_error_pct\": ", "\"period_s\": null",
+                          "\"diameter_rel_error_pct\": ", "\"period_s\": null", "\"train_period_s\": ",
                           "\"first_time_s\": 1e-06", "\"wall_s\": 2", "\"particle_steps_per_s\": 500000",
                           "\"schema\": \"jetsph-summary/1\""})
     EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
