@@ -282,12 +282,12 @@ void JetMonitor::fix_station(double t) {
     station_z_ = p_.station_z;
   }
   tracker_start_ = t;
-  DropletTracker::Params tp;
-  tp.z_station = *station_z_;
-  tp.satellite_diameter = p_.satellite_diameter;
-  tp.measure = p_.diameter;
-  tp.t_exclude = 0;
-  tracker_.emplace(tp);
+  tracker_.emplace(tracker_params());
+}
+
+DropletTracker::Params JetMonitor::tracker_params() const {
+  return {.z_station = *station_z_, .satellite_diameter = p_.satellite_diameter, .measure = p_.diameter,
+          .t_exclude = 0};
 }
 
 void JetMonitor::sample(double t, particles::ParticleStore& store, const physics::MassBudget& budget) {
@@ -380,14 +380,7 @@ void JetMonitor::restore(State s) {
   station_clamped_ = s.station_clamped;
   tracker_start_ = s.tracker_start;
   tracker_.reset();
-  if (s.tracker) {
-    DropletTracker::Params tp;  // as fix_station builds it
-    tp.z_station = *station_z_;
-    tp.satellite_diameter = p_.satellite_diameter;
-    tp.measure = p_.diameter;
-    tp.t_exclude = 0;
-    tracker_.emplace(tp, std::move(*s.tracker));
-  }
+  if (s.tracker) tracker_.emplace(tracker_params(), std::move(*s.tracker));
   flux_.restore(s.exit_flux);
   if (!budgets_.empty()) {
     budget_ = budgets_.back().budget;

@@ -196,6 +196,7 @@ class JetMonitor final : public integrator::Observer, public io::Checkpointable 
   /// droplets.csv rows of the measurements not yet written.
   void write_rows(std::size_t k);
   void fix_station(double t);
+  DropletTracker::Params tracker_params() const;  // from p_ and the fixed station
   /// The observer hooks' census: every rank's fluid particles gathered to rank 0 in id order,
   /// the global budget; rank 0 samples, the others only advance the schedule (collective).
   void sample_all(integrator::Simulation& sim);
