@@ -229,7 +229,7 @@ CASES = {
                {1.5e-5: [], 1.25e-5: [], 1.125e-5: [], 7.5e-6: []},
                [1.5e-5, 1.25e-5, 1.125e-5], measure_rp, "growth rate (E34) [1/s]"),
     # The quick jet as `make run` runs it (snapshots off: the analysis runs on the fly). A finer dx
-    # (12.5 µm: ×1.7 particles, ×1.2 steps) costs ≈ 2 h at 1 thread: not in the study.
+    # (12.5 µm: ×1.7 particles, ×1.2 steps) costs ≈ 40 CPU minutes: not in the study.
     "jet": Case("jet", "cases/jet/quick.toml", 1.5e-5, ["output.snapshots=false"], {1.5e-5: []}, [1.5e-5],
                 measure_jet, "main-drop diameter D_V vs E37 [µm]",
                 frozenset({"baseline", "float", "dt_x1.5", "cs_x1.5"})),
@@ -538,7 +538,8 @@ def main():
     ap.add_argument("--cases", default="drop,rp", help="comma list of: " + ",".join(CASES))
     ap.add_argument("--only", default="", help="comma list of setting names to run (e.g. baseline,float)")
     ap.add_argument("--work", default=str(ROOT / "build" / "accuracy_cost"), help="run folders (resumable)")
-    ap.add_argument("--out", default=str(HERE), help="where results.csv, results.md, pareto.png go")
+    ap.add_argument("--out", default=None, help="where results.csv, results.md, pareto.png go (default: next to "
+                    "this file; jet/ below it for --cases jet, so that a jet-only report keeps the validation tables)")
     ap.add_argument("--jobs", type=int, default=1, help="simulations at once (each 1 thread, nice 15)")
     ap.add_argument("--keep-snapshots", action="store_true")
     ap.add_argument("--report-only", action="store_true")
@@ -546,8 +547,10 @@ def main():
     a = ap.parse_args()
     global JOBS
     JOBS = a.jobs
-    work, out = Path(a.work), Path(a.out)
     cases = a.cases.split(",")
+    work = Path(a.work)
+    out = Path(a.out) if a.out else (HERE / "jet" if cases == ["jet"] else HERE)
+    out.mkdir(parents=True, exist_ok=True)
     todo = [s for s in settings(a.quick) if s.case in cases and (not a.only or s.name in a.only.split(","))]
     if a.list:
         for s in todo:
