@@ -213,6 +213,7 @@ class Case:
     measure: object
     what: str
     only: frozenset[str] | None = None  # the settings this case runs (None: all)
+    cs_label: str = "E4 c_s"  # the baseline's sound speed, as the tables name it
 
 
 CASES = {
@@ -232,7 +233,7 @@ CASES = {
     # (12.5 µm: ×1.7 particles, ×1.2 steps) costs ≈ 40 CPU minutes: not in the study.
     "jet": Case("jet", "cases/jet/quick.toml", 1.5e-5, ["output.snapshots=false"], {1.5e-5: []}, [1.5e-5],
                 measure_jet, "main-drop diameter D_V vs E37 [µm]",
-                frozenset({"baseline", "float", "dt_x1.5", "cs_x1.5"})),
+                frozenset({"baseline", "float", "dt_x1.5", "cs_x1.5"}), "the scene's c_s = 55 m/s"),
 }
 
 JOBS = 1  # simulations running at once (--jobs), recorded with every run
@@ -258,7 +259,7 @@ class Setting:
 def settings(quick: bool) -> list[Setting]:
     out = []
     for key, case in CASES.items():
-        base = Setting(key, "baseline", "baseline", "double, cubic_spike, E4 c_s, dt x1, skin 0.3")
+        base = Setting(key, "baseline", "baseline", f"double, cubic_spike, {case.cs_label}, dt x1, skin 0.3")
         s = [base, Setting(key, "float", "precision", "float", binary="release-float"),
              Setting(key, "baseline_repeat", "repeat", "the baseline again (cost noise)")]
         kernels = ["quintic", "wendland_c2"]
