@@ -4,9 +4,12 @@
 drop runs; the drop-fit acceptance rejects a signal that is not a damped cosine; the Pareto front
 keeps exactly the non-dominated runs; the one-factor-at-a-time overrides change one setting only;
 the jet measure reads summary.json and rejects runs with too few main drops."""
+import json
 import math
 import os
 import sys
+import tempfile
+from pathlib import Path
 
 import numpy as np
 
@@ -67,10 +70,6 @@ for quick in (True, False):
     check(len(names) == len(set(names)), "duplicate setting names")
 
 # 5. Jet: the measure reads the run's summary.json; a run with too few main drops has no error figure.
-import json  # noqa: E402
-import tempfile  # noqa: E402
-from pathlib import Path  # noqa: E402
-
 with tempfile.TemporaryDirectory() as d:
     summ = {"droplets": {"mean_diameter_um": 270.0, "ci95_um": 3.0, "main_count": 9, "satellite_count": 20},
             "theory": {"diameter_um": 280.0}, "breakup": {"length_over_D": 16.5, "period_rel_error_pct": 2.0}}
