@@ -25,4 +25,14 @@ double lattice_sum(KernelKind kind, double dx, double h) {
   return s * dx * dx * dx;
 }
 
+int lattice_count(double dx, double h) {
+  const double rc = support_in_h * h;
+  const int n = static_cast<int>(std::ceil(rc / dx));
+  int c = 0;
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j)
+      for (int k = -n; k <= n; ++k) c += dx * std::sqrt(double(i * i + j * j + k * k)) < rc;
+  return c;
+}
+
 }  // namespace jetsph::kernels

@@ -123,4 +123,7 @@ double kernel_dw(KernelKind kind, double r, double h);
 /// m = rho0 dx^3 / S~ so the bulk lattice sits exactly at rho0.
 double lattice_sum(KernelKind kind, double dx, double h);
 
+/// Number of sites of that lattice inside the support r < 3h, self included (93 at h = dx: the 92 lattice neighbours of §10 and self).
+int lattice_count(double dx, double h);
+
 }  // namespace jetsph::kernels

@@ -341,9 +341,26 @@ void Simulation::check_state(const char* stage) const {
   const std::int32_t* kind = s.kind();
   const double lo = model_.eos.rho0 * (1 - run_.rho_bound), hi = model_.eos.rho0 * (1 + run_.rho_bound);
   // A particle whose support is less than half filled (a flying particle, a tiny fragment) has a
-  // low summation density by construction; only compression is an error there.
+  // low summation density by construction; only compression is an error there. "Filled" counts
+  // particles, not the kernel sum: a spray fragment of a few particles that has clumped (the tension
+  // cap pulls them to 0.2 dx) has a bulk-like Σ W from its self and near terms with 5 neighbours.
   const Real* wsum = s.wsum();
   const double half_bulk = 0.5 * model_.lattice_sum / (model_.dx * model_.dx * model_.dx);
+  const bool lists = search_ && search_->stats().builds > 0;
+  const PairListView list = lists ? search_->list() : PairListView{};
+  const double rc2 = model_.support * model_.support;
+  auto filled = [&](Index i) {
+    if (wsum[i] < half_bulk) return false;
+    if (!lists || i >= list.n_rows) return true;
+    int count = 1;  // self
+    for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
+      const Index j = list.neighbours[q];
+      if (j == s.dummy()) continue;
+      const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
+      count += dx * dx + dy * dy + dz * dz < rc2;
+    }
+    return 2 * count >= model_.lattice_count;
+  };
   auto finite = [&](Index i) {
     return std::isfinite(a.x[i]) && std::isfinite(a.y[i]) && std::isfinite(a.z[i]) && std::isfinite(r.x[i]) &&
            std::isfinite(r.y[i]) && std::isfinite(r.z[i]) && std::isfinite(v.x[i]) && std::isfinite(v.y[i]) &&
@@ -353,8 +370,7 @@ void Simulation::check_state(const char* stage) const {
 #pragma omp parallel for reduction(max : bad) schedule(static)
   for (Index i = 0; i < n; ++i) {
     if (kind[i] != kFluid) continue;
-    const bool too_light = rho[i] < lo && wsum[i] >= half_bulk;
-    if (!finite(i) || !(rho[i] <= hi) || too_light) bad = std::max(bad, i);
+    if (!finite(i) || !(rho[i] <= hi) || (rho[i] < lo && filled(i))) bad = std::max(bad, i);
   }
   if (!decomp::any(bad >= 0)) return;
   if (bad < 0)  // the culprit is on another rank, which reports it

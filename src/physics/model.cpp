@@ -69,6 +69,7 @@ Model Model::from_scene(scene::Scene& scene) {
       "geometric";
   if (!(m.dx > 0)) return m;  // schema-only scene: nothing to compute
   m.lattice_sum = kernels::lattice_sum(m.kernel, m.dx, m.h);
+  m.lattice_count = kernels::lattice_count(m.dx, m.h);
   // §2.1: the bulk lattice sits exactly at ρ0. physics.md's choice puts the lattice sum into the
   // mass; the geometric choice puts it into E10 instead, so V = m/ρ = dx³ and the SPH gradient
   // Σ_j V_j ∇W_ij ⊗ r_ji is 0.9895 I instead of 0.9447 I (cases/validation/README.md, λ).

@@ -23,6 +23,7 @@ struct Model {
   double support = 0;      // R_c = 3h [m]
   double skin = 0;         // Verlet skin [m]
   double lattice_sum = 1;  // S~ = dx^3 Σ_j W_ij on the lattice (§2.1)
+  int lattice_count = 1;   // lattice sites inside the support, self included
   double mass = 0;         // m = ρ0 dx³ / S~ [kg] (mass = "lattice"), or ρ0 dx³ ("geometric")
   /// Divisor of the kernel sum in E10, ρ_i = C_i m_i Σ_j W_ij / density_norm: 1 with the lattice
   /// mass of §2.1, S~ with the geometric mass, so the bulk lattice sits at ρ0 either way.

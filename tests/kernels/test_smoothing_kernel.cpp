@@ -148,6 +148,15 @@ TEST(LatticeSum, PrintedValues) {
   EXPECT_NEAR(jk::lattice_sum(KernelKind::cubic_spike, 10.0, 1.0), 0.17684 * 1000.0, 1e-2);
 }
 
+// Sites inside r < 3h: 1 + 6 + 12 + 8 + 6 + 24 + 24 + 12 (|n|^2 = 0 ... 8) at h = dx, §10's 92
+// neighbours and self; only self when dx > 3h; the volume of the support, 4/3 pi (3h/dx)^3, as h grows.
+TEST(LatticeCount, SitesInsideTheSupport) {
+  EXPECT_EQ(jk::lattice_count(1.0, 1.0), 93);
+  EXPECT_EQ(jk::lattice_count(1.5e-5, 1.5e-5), 93);
+  EXPECT_EQ(jk::lattice_count(4.0, 1.0), 1);
+  EXPECT_NEAR(jk::lattice_count(1.0, 2.0) / (4.0 / 3.0 * std::numbers::pi * 216.0), 1.0, 0.03);
+}
+
 // §2.1: 92 neighbours with r < 3h on the cubic lattice at h = dx (self excluded); all of them,
 // and no lattice site beyond, carry weight.
 TEST(LatticeSum, NeighbourCount) {

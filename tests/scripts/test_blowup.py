@@ -5,7 +5,13 @@ crushed, a fluid density passes 1.5 rho0 within ~15 steps) must stop with exit 3
 naming the check, the stage, the particle (id, kind, position, velocity, density), its
 neighbours, time and step; write blowup_<step>.h5 (snapshot layout, every field) and
 blowup_report.txt; and leave the last good checkpoint in place (and restartable: it blows up
-again at the same step). The same scene with run.dt_collapse = 0.9 stops on the time-step check."""
+again at the same step). The same scene with run.dt_collapse = 0.9 stops on the time-step check.
+
+The density floor holds only where the support is filled: a fragment of 8 particles (a cube of
+2 x 2 x 2 sites, its own surface tension pulling it together from 0.41 rho0 to 0.57 rho0 in 1 ms)
+reaches a bulk-like kernel sum (> S~/(2 dx^3)) while far below a 0.3 bound; it is spray, not a
+blow-up, and the run must go on (the quick jet at 7 kHz stopped on such a clump before the support
+was counted in particles)."""
 import os
 import re
 import subprocess
@@ -81,6 +87,39 @@ with tempfile.TemporaryDirectory() as tmp:
     p = run(["run", scene, "--out", out, "--set", "run.dt_collapse=0.9"] + BAD)
     check(p.returncode == 3 and "time-step collapse" in p.stderr and "detected after the time-step computation" in p.stderr,
           f"dt collapse: exit {p.returncode}\n{p.stderr}")
+
+    out = os.path.join(tmp, "fragment")
+    frag = os.path.join(tmp, "fragment.toml")
+    with open(frag, "w") as f:
+        f.write("""[run]
+end_time = 1.0e-3
+output_interval = 0.0
+density_bound = 0.3
+[domain]
+spacing = 1.0e-3
+lo = [-5.0e-3, -5.0e-3, -5.0e-3]
+hi = [5.0e-3, 5.0e-3, 5.0e-3]
+[fluid]
+v_ref = 0.1
+length_ref = 1.0e-3
+[[geometry.block]]
+kind = "fluid"
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.01e-3
+""")
+    p = run(["run", frag, "--out", out, "--quiet", "--threads", "1"])
+    check(p.returncode == 0, f"8-particle fragment: exit {p.returncode}, want 0\n{p.stderr}")
+    snaps = sorted(s for s in os.listdir(out) if s.startswith("snap_")) if os.path.isdir(out) else []
+    if snaps:
+        with h5py.File(os.path.join(out, snaps[-1]), "r") as f:
+            rho, wsum = f["particles/rho"][:], f["particles/wsum"][:]
+        half_bulk = 0.5 * 1.047449 / 1.0e-9  # S~ of the cubic spike at h = dx over 2 dx^3
+        check(len(rho) == 8 and rho.max() < 700.0 and wsum.min() > half_bulk,
+              f"fragment at the end: {len(rho)} particles, rho {rho}, kernel sum {wsum} (want rho < 700, "
+              f"sum > {half_bulk:.4g}: a filled support by the kernel sum)")
+    else:
+        check(False, f"8-particle fragment wrote no snapshot: {os.listdir(out) if os.path.isdir(out) else out}")
 
 for f in failures:
     print("FAIL:", f)
