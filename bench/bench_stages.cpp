@@ -22,6 +22,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "bench/fixtures.hpp"
@@ -206,7 +207,15 @@ void BM_colour_matrix(benchmark::State& state, Backend backend) {
   });
 }
 
+/// Pass B without E16, as a step with the continuity density runs it (no C_i reads the nearest
+/// surface particle): the record read is (x, y, z, V⁰) and c_j, 5 of its 8 Reals.
+struct ColourGradientNoE16 : kernels::ColourGradientStage {
+  static constexpr double bytes_per_pair = 5 * sizeof(Real) + 8;
+};
+
+template <class Stage>
 void BM_colour_gradient(benchmark::State& state, Backend backend) {
+  constexpr bool nearest = std::is_same_v<Stage, kernels::ColourGradientStage>;
   auto& sim = *jet().sim;
   auto& st = sim.store();
   const auto& m = sim.model();
@@ -218,10 +227,10 @@ void BM_colour_gradient(benchmark::State& state, Backend backend) {
   p.kernel = m.kernel, p.h = m.h, p.rho0 = m.geometric_rho0(), p.dx = m.dx;
   const long long pairs = row_entries(list, [&](Index i) { return kind[i] == kFluid; });
   Scratch s(std::size_t(st.size()) + 64);
-  run_stage<kernels::ColourGradientStage>(state, backend, list, pairs, st.size(), [&](Backend b, Real* out) {
+  run_stage<Stage>(state, backend, list, pairs, st.size(), [&](Backend b, Real* out) {
     kernels::colour_gradient({r.x, r.y, r.z, st.m(), kind, st.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, st.surf()},
                              {out, s.a[0].data(), s.a[1].data(), s.a[2].data(), s.a[3].data(), s.a[4].data(),
-                              s.a[5].data(), s.a[6].data(), s.idx.data()},
+                              s.a[5].data(), nearest ? s.a[6].data() : nullptr, nearest ? s.idx.data() : nullptr},
                              list, p, b);
   });
 }
@@ -310,7 +319,9 @@ void register_all() {
     reg("BM_momentum/jet/" + t, [bk](benchmark::State& s) { BM_momentum(s, jet_ref, bk); });
     reg("BM_continuity/jet/" + t, [bk](benchmark::State& s) { BM_continuity(s, jet_ref, bk); });
     reg("BM_colour_matrix/jet/" + t, [bk](benchmark::State& s) { BM_colour_matrix(s, bk); });
-    reg("BM_colour_gradient/jet/" + t, [bk](benchmark::State& s) { BM_colour_gradient(s, bk); });
+    reg("BM_colour_gradient/jet/" + t,
+        [bk](benchmark::State& s) { BM_colour_gradient<kernels::ColourGradientStage>(s, bk); });
+    reg("BM_colour_gradient/jet_noE16/" + t, [bk](benchmark::State& s) { BM_colour_gradient<ColourGradientNoE16>(s, bk); });
     reg("BM_curvature/jet/" + t, [bk](benchmark::State& s) { BM_curvature(s, bk); });
     reg("BM_curvature_extension/jet/" + t, [bk](benchmark::State& s) { BM_curvature_extension(s, bk); });
     reg("BM_wall_extrapolation/jet/" + t, [bk](benchmark::State& s) { BM_wall_extrapolation(s, bk); });

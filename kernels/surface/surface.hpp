@@ -27,6 +27,7 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <string_view>
 
 #include "core/pair_list.hpp"
@@ -170,6 +171,8 @@ struct ColourGradientStage {
   };
   /// g, δ and n̂ are all given or all null: null = E16 only (the nearest surface particle of the
   /// planar C_i, no colour gradient), and In::colour and In::Linv_* may then be null too.
+  /// d_surf and nearest are both given or both null: null = no E16 (nothing reads C_i's distance:
+  /// the continuity density, or the correction off). One of the two groups must be given.
   struct Out {
     Real *gx, *gy, *gz;              // E20 colour gradient [m^-1]
     Real* delta;                     // E21 δ = Λ|g| [m^-1]
@@ -193,8 +196,14 @@ inline void store_neutral_row(const ColourGradientStage::Out& out, Index i, Real
     out.delta[i] = 0;
     out.n_hat_x[i] = 0; out.n_hat_y[i] = 0; out.n_hat_z[i] = 0;
   }
-  out.d_surf[i] = d_none;
-  out.nearest[i] = -1;
+  if (out.d_surf) {
+    out.d_surf[i] = d_none;
+    out.nearest[i] = -1;
+  }
+}
+/// The stage needs one of its two output groups (ColourGradientStage::Out).
+inline void require_outputs(const ColourGradientStage::Out& out) {
+  if (!out.gx && !out.d_surf) throw std::invalid_argument("colour_gradient: neither g, δ, n̂ nor E16 requested");
 }
 /// The E16 tie rule of the reference and the SIMD version: j before s by position (x, then y,
 /// then z); s < 0 (none yet) comes last. It depends neither on the particle order nor on the rank layout.

@@ -134,7 +134,8 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
   const double inv_rho0 = 1.0 / prm.rho0;
   const double delta_off = prm.delta_off_dx * prm.dx;
   const double d_none = surface_distance_none_in_rc * rc;
-  const bool geometry = out.gx != nullptr;  // else E16 only (ColourGradientStage::Out)
+  const bool geometry = out.gx != nullptr;       // else E16 only (ColourGradientStage::Out)
+  const bool nearest = out.d_surf != nullptr;    // else no E16
 
 #pragma omp parallel for schedule(static, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
@@ -154,7 +155,8 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
       Pair p;
       if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
       const bool fluid_j = in.kind[j] == kind_fluid;
-      if (fluid_j && in.surface[j] && (p.r2 < s_r2 || (p.r2 == s_r2 && surface_position_before(in, j, s)))) {
+      if (nearest && fluid_j && in.surface[j] &&
+          (p.r2 < s_r2 || (p.r2 == s_r2 && surface_position_before(in, j, s)))) {
         s = j;  // ties broken by position: independent of the row, the particle order and the rank layout
         s_r2 = p.r2;
       }
@@ -171,7 +173,7 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
         lx += sl * p.dx; ly += sl * p.dy; lz += sl * p.dz;
       }
     }
-    store_nearest(out, i, s, s_r2, delta_off, d_none);
+    if (nearest) store_nearest(out, i, s, s_r2, delta_off, d_none);
     if (!geometry) continue;
     const Sym Li = load_linv(in, i);
     double nx, ny, nz;
@@ -287,6 +289,7 @@ void colour_matrix_ref(const ColourMatrixStage::In& in, const ColourMatrixStage:
 void colour_gradient_ref(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
                          const PairListView& list, const ColourGradientStage::Params& prm) {
   require_h(prm.h, "colour_gradient");
+  require_outputs(out);
   with_kernel(prm.kernel, [&]<KernelKind K>() { colour_gradient_impl<K>(in, out, list, prm); });
 }
 

@@ -195,7 +195,7 @@ void nearest_surface_run(const ColourGradientStage::In& in, const ColourGradient
   }
 }
 
-template <KernelKind K, bool Literal>
+template <KernelKind K, bool Literal, bool Nearest>
 void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
                          const PairListView& list, const ColourGradientStage::Params& prm) {
   constexpr int stride = 8;
@@ -233,11 +233,12 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
       B xj, yj, zj, v0, cj, sj, jr, inv_cj;
       load4(rec, stride, idx + k, 0, xj, yj, zj, v0);
-      load4(rec, stride, idx + k, 4, cj, sj, jr, inv_cj);
+      if constexpr (Nearest || Literal) load4(rec, stride, idx + k, 4, cj, sj, jr, inv_cj);
+      else cj = load1(rec, stride, idx + k, 4);  // c_j alone: 5 of the record's 8 Reals
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB in_rc = r2 < rc2;
-      best.update(in_rc & (sj > zero), r2, jr, xj, yj, zj);  // E16
+      if constexpr (Nearest) best.update(in_rc & (sj > zero), r2, jr, xj, yj, zj);  // E16
       const B rinv = rsqrt_nr(floor_r2(r2));
       const B dwr = xsimd::select(in_rc & (r2 > zero), v0 * ker.dW(r2 * rinv) * rinv, zero);
       const B sc = (cj - ci) * dwr;  // E20
@@ -247,7 +248,7 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
         lx += sl * dx; ly += sl * dy; lz += sl * dz;
       }
     }
-    best.store(in, out, i, delta_off, d_none);
+    if constexpr (Nearest) best.store(in, out, i, delta_off, d_none);
     const double Gx = hsum(gx), Gy = hsum(gy), Gz = hsum(gz);
     const double Lx = Literal ? double(hsum(lx)) : 0.0, Ly = Literal ? double(hsum(ly)) : 0.0,
                  Lz = Literal ? double(hsum(lz)) : 0.0;
@@ -406,10 +407,17 @@ void colour_gradient(const ColourGradientStage::In& in, const ColourGradientStag
                      const PairListView& list, const ColourGradientStage::Params& prm) {
   require_lanes(list, "colour_gradient");
   if (!(prm.h > 0)) throw std::invalid_argument("colour_gradient: Params::h must be > 0");
+  require_outputs(out);
   if (!out.gx) return nearest_surface_run(in, out, list, prm);
   with_kernel(prm.kernel, [&]<KernelKind K>() {
-    if (prm.literal_normal) colour_gradient_run<K, true>(in, out, list, prm);
-    else colour_gradient_run<K, false>(in, out, list, prm);
+    const bool nearest = out.d_surf != nullptr;
+    if (prm.literal_normal) {
+      if (nearest) colour_gradient_run<K, true, true>(in, out, list, prm);
+      else colour_gradient_run<K, true, false>(in, out, list, prm);
+    } else {
+      if (nearest) colour_gradient_run<K, false, true>(in, out, list, prm);
+      else colour_gradient_run<K, false, false>(in, out, list, prm);
+    }
   });
 }
 

@@ -374,6 +374,23 @@ void surface_chain(SimdArch arch, Switches sw) {
     EXPECT_EQ(P.d, F.d) << "E16 distance alone, simd " << simd;
     EXPECT_EQ(P.nearest, F.nearest) << "E16 nearest alone, simd " << simd;
   }
+  // Without E16 (Out::d_surf null: the continuity density reads no C_i): g, δ, n̂ as with it, bit
+  // for bit, on both paths, and the E16 arrays untouched. Neither group: an error.
+  for (const bool simd : {false, true}) {
+    Surf P(n);
+    auto out = ob(P);
+    out.d_surf = nullptr, out.nearest = nullptr;
+    if (simd) kernels::colour_gradient_simd(ib, out, l, pb, arch);
+    else kernels::colour_gradient_ref(ib, out, l, pb);
+    const Surf& F = simd ? S : R;
+    for (auto f : std::initializer_list<std::vector<Real> Surf::*>{&Surf::gx, &Surf::gy, &Surf::gz, &Surf::delta, &Surf::nx, &Surf::ny, &Surf::nz})
+      EXPECT_EQ(P.*f, F.*f) << "pass B without E16, simd " << simd;
+    EXPECT_EQ(P.d, Surf(n).d) << "E16 distance written without E16, simd " << simd;
+    EXPECT_EQ(P.nearest, Surf(n).nearest) << "E16 nearest written without E16, simd " << simd;
+    const kernels::ColourGradientStage::Out none{};
+    if (simd) EXPECT_THROW(kernels::colour_gradient_simd(ib, none, l, pb, arch), std::invalid_argument);
+    else EXPECT_THROW(kernels::colour_gradient_ref(ib, none, l, pb), std::invalid_argument);
+  }
   // Pass C1.
   kernels::CurvatureStage::Params pc;
   pc.kernel = sw.kernel, pc.h = b.h, pc.rho0 = b.rho0, pc.band = sw.band;

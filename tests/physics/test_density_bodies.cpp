@@ -77,7 +77,9 @@ std::vector<BodyStats> measure(const std::vector<std::string>& overrides) {
   auto& s = sim->store();
   const auto r = s.r();
   const Real* rho = s.rho();
-  const Real* d_surf = s.d_surf();
+  // E16's distance exists only where C_i reads it; without the correction the band is the body's
+  // own depth (the two agree within the surface offset δ_off on these smooth bodies).
+  const Real* d_surf = s.has(particles::Field::d_surf) ? s.d_surf() : nullptr;
   const std::int32_t* surf = s.surf();
   const std::int32_t* kind = s.kind();
   const double h = sim->model().h;
@@ -87,7 +89,7 @@ std::vector<BodyStats> measure(const std::vector<std::string>& overrides) {
     const Body b = body_of(r.z[i]);
     auto& o = out[static_cast<int>(b)];
     const double ratio = rho[i] / rho0;
-    if (d_surf[i] < 3 * h) o.near.add(ratio);
+    if (d_surf ? d_surf[i] < 3 * h : depth(b, r.x[i], r.y[i], r.z[i]) < 3 * h) o.near.add(ratio);
     if (surf[i]) o.surface.add(ratio);
     if (depth(b, r.x[i], r.y[i], r.z[i]) >= 3 * h + dx) {
       ++o.n_deep;
@@ -100,7 +102,7 @@ std::vector<BodyStats> measure(const std::vector<std::string>& overrides) {
 void report(const char* label, const std::vector<BodyStats>& st) {
   for (int b = 0; b < 3; ++b) {
     const auto& o = st[b];
-    std::printf("[%s] %-16s near surface (d_surf < 3h): n = %lld, rho/rho0 = %.4f +- %.4f (min %.4f, max %.4f);"
+    std::printf("[%s] %-16s near surface (< 3h: E16, else depth): n = %lld, rho/rho0 = %.4f +- %.4f (min %.4f, max %.4f);"
                 " surface layer: n = %lld, %.4f; deep: n = %lld, max|rho/rho0 - 1| = %.2e\n",
                 label, body_name[b], o.near.n, o.near.mean(), o.near.std(), o.near.min, o.near.max, o.surface.n,
                 o.surface.mean(), o.n_deep, o.deep_err);

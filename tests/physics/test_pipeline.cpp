@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <string>
 
+#include "core/error.hpp"
 #include "integrator/simulation.hpp"
 #include "scene/scene.hpp"
 #include "tests/test_precision.hpp"
@@ -114,6 +115,41 @@ TEST(Pipeline, FreeSurfaceWithoutCurvatureSkipsPassC) {
   sh.sim->step();
   EXPECT_TRUE(ran(*sh.sim, "colour_gradient"));
   EXPECT_FALSE(ran(*sh.sim, "curvature"));
+}
+
+// The continuity density integrates ρ and never reads C_i: neither C_i nor E16's nearest surface
+// particle is computed (the quick jet's set-up), the CSF passes still run. Asking for C_i there
+// is an error naming the key; the shifting's projection still gets its E16.
+TEST(Pipeline, ContinuityDensityComputesNoDensityCorrection) {
+  auto continuity = [](const std::string& extra) {
+    std::string text = base + extra;
+    text.replace(text.find("v_ref = 5.5\n"), 12, "v_ref = 5.5\ndensity = \"continuity\"\n");
+    Built b{scene::Scene::from_string(text, "pipeline.toml"), nullptr};
+    b.sim = std::make_unique<integrator::Simulation>(b.scene);
+    b.scene.finish();
+    return b;
+  };
+  auto b = continuity("[surface_tension]\nsigma = 0.072\n");
+  auto& sim = *b.sim;
+  EXPECT_FALSE(sim.store().has(Field::d_surf));
+  EXPECT_FALSE(sim.store().has(Field::nearest));
+  EXPECT_TRUE(sim.store().has(Field::n_hat));
+  sim.step();
+  for (const char* s : {"colour_matrix", "colour_gradient", "curvature", "continuity", "surface_force"})
+    EXPECT_TRUE(ran(sim, s)) << s;
+  EXPECT_FALSE(ran(sim, "density_correction"));
+
+  try {
+    continuity("[surface_tension]\nsigma = 0.072\n[free_surface]\ndensity_correction = true\n");
+    ADD_FAILURE() << "density_correction = true with the continuity density was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("density_correction"), std::string::npos) << e.what();
+  }
+
+  auto sh = continuity("[free_surface]\n[shifting]\n");
+  EXPECT_TRUE(sh.sim->store().has(Field::nearest));
+  sh.sim->step();
+  EXPECT_TRUE(ran(*sh.sim, "colour_gradient"));
 }
 
 // physics.md §9.4: dx = 10 µm, c_s = 110 m/s, v_m = v_ref = 5.5 m/s, σ = 0.072, μ = 1e-3, |g| = 9.81.

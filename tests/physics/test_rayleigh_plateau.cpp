@@ -192,9 +192,9 @@ TEST(RayleighPlateau, OptimumWavelengthGrowsAtTheWeberRate) {
 // (−3 %), ρ within 999.9–1001.2 kg/m³ and the median pressure 863 Pa ≈ σ/R to A = 0.45 R0.
 class RayleighPlateauContinuity : public ::testing::TestWithParam<bool> {};
 TEST_P(RayleighPlateauContinuity, GrowsAtTheWeberRateAtTheJetsNumerics) {
-  std::vector<std::string> o{"fluid.density=\"continuity\"", "fluid.sound_speed=55.0", "fluid.mu=1.0e-3",
-                             "fluid.artificial_viscosity=0.05", "free_surface.correction_curvature=false",
-                             "free_surface.flag_hysteresis=0.04"};
+  std::vector<std::string> o{"fluid.density=\"continuity\"", "free_surface.density_correction=false",
+                             "fluid.sound_speed=55.0", "fluid.mu=1.0e-3",
+                             "fluid.artificial_viscosity=0.05", "free_surface.flag_hysteresis=0.04"};
   if (GetParam()) o.push_back("shifting.coefficient=1.0");
   const auto run = run_column(o);
   ASSERT_LT(run.x, 1.0);

@@ -130,9 +130,9 @@ TEST(StaticDrop, WaterViscositySettlesWithPlanarCorrectionAndFlagHysteresis) {
 /// ρ < ρ0/2 at 253 µs (the run stops, run.density_bound). Particle shifting (C = 1) holds it too,
 /// but the interior ends 22 % above 2σ/R and ρ drifts +1 % (no ALE term; finding 7).
 TEST(StaticDrop, ContinuityDensityHoldsTheLaplacePressureAtTheJetsSoundSpeed) {
-  auto sim = test::load_case("static_drop", {"fluid.density=\"continuity\"", "fluid.mu=1.0e-3",
-                                             "fluid.sound_speed=55.0", "fluid.artificial_viscosity=0.05",
-                                             "fluid.artificial_stress=0.2"});
+  auto sim = test::load_case("static_drop", {"fluid.density=\"continuity\"", "free_surface.density_correction=false",
+                                             "fluid.mu=1.0e-3", "fluid.sound_speed=55.0",
+                                             "fluid.artificial_viscosity=0.05", "fluid.artificial_stress=0.2"});
   const auto [R, p_laplace, v_cap] = drop_scales(*sim);
   const auto [p_mean, v_max, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
   ASSERT_GT(n_late, 20);

@@ -18,7 +18,7 @@ TEST(ParticleStore, AllocatesOnlyFieldsOfEnabledOwners) {
   EXPECT_THROW(bare.colour(), std::logic_error);
   ParticleStore st([](std::string_view o) { return o == "free_surface"; });
   EXPECT_TRUE(st.has(Field::colour));
-  EXPECT_TRUE(st.has(Field::d_surf));
+  EXPECT_FALSE(st.has(Field::d_surf));  // E16's group: on where C_i or the shifting reads it
   EXPECT_FALSE(st.has(Field::n_hat));  // the surface geometry is a group of its own
   EXPECT_FALSE(st.has(Field::Linv));
   EXPECT_FALSE(st.has(Field::a_s));

@@ -41,7 +41,14 @@ std::unique_ptr<Effect> FreeSurface::from_scene(scene::Scene& scene, const Model
   e.kernel = model.kernel, e.h = model.h, e.c_band = k.c_band, e.band = k.band;
   e.F_min = t.get_real("force_set", e.F_min, "-", Range::non_negative(),
                        "|g| h above which a particle is in the force set F (E21)");
-  p.density_correction = t.get_bool("density_correction", true, "geometric density correction C_i (E11–E16)");
+  // C_i multiplies the summation density (E10); the continuity density integrates ρ and never reads
+  // it, so there the correction is off by default and asking for it is an error.
+  p.density_correction = t.get_bool("density_correction", !model.continuity,
+                                    "geometric density correction C_i (E11–E16) of the summation density "
+                                    "(default: on, off with fluid.density = \"continuity\")");
+  if (p.density_correction && model.continuity)
+    t.fail("density_correction", "C_i corrects the summation density E10; fluid.density = \"continuity\" "
+                                 "integrates ρ and would never read it (set it false or drop the key)");
   p.use_curvature_in_correction = t.get_bool("correction_curvature", true,
                                              "use the surface curvature in C_i (else planar, k = 0)");
   p.correction.kernel = model.kernel;
@@ -61,7 +68,8 @@ std::unique_ptr<Effect> FreeSurface::from_scene(scene::Scene& scene, const Model
 }
 
 bool FreeSurface::uses_fields(std::string_view owner) const {
-  return owner == "free_surface" || (owner == "surface_geometry" && p_.curvature_needed);
+  return owner == "free_surface" || (owner == "surface_geometry" && p_.curvature_needed) ||
+         (owner == "surface_nearest" && p_.density_correction);
 }
 
 void FreeSurface::before_density(StepContext& ctx) {
@@ -75,6 +83,7 @@ void FreeSurface::before_density(StepContext& ctx) {
   // L⁻¹, g, δ, n̂ and κ exist when an effect reads them (uses_fields): then passes A–C in full;
   // else pass A without E18 and pass B as E16 alone, which is all a planar C_i needs.
   const bool geometry = s.has(Field::n_hat);
+  const bool nearest = s.has(Field::d_surf);  // E16: C_i or the shifting's projection reads it
   particles::SymPtr L{};
   particles::VecPtr g{}, n{};
   Real* delta = nullptr;
@@ -90,11 +99,12 @@ void FreeSurface::before_density(StepContext& ctx) {
     if (geometry) nb.refresh_ghosts(s, Field::Linv);
     nb.refresh_ghosts(s, Field::surf);
   }
-  {
+  if (geometry || nearest) {
     ScopedTimer t(T, T.id(kernels::ColourGradientStage::name));
     kernels::colour_gradient({r.x, r.y, r.z, m, kind, s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf()},
-                             {g.x, g.y, g.z, delta, n.x, n.y, n.z, s.d_surf(), s.nearest()}, list,
-                             p_.gradient, ctx.model.kernels);
+                             {g.x, g.y, g.z, delta, n.x, n.y, n.z, nearest ? s.d_surf() : nullptr,
+                              nearest ? s.nearest() : nullptr},
+                             list, p_.gradient, ctx.model.kernels);
     if (geometry) nb.refresh_ghosts(s, Field::n_hat);
   }
   if (p_.curvature_needed) {

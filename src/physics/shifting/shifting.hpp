@@ -28,7 +28,7 @@ class Shifting final : public Effect {
   std::string_view name() const override { return "shifting"; }
   /// The free-surface projection reads the flag, the colour and n̂ of the free surface.
   bool uses_fields(std::string_view owner) const override {
-    return owner == name() || (p_.surface && (owner == "free_surface" || owner == "surface_geometry"));
+    return owner == name() || (p_.surface && (owner == "free_surface" || owner == "surface_geometry" || owner == "surface_nearest"));
   }
   void before_density(StepContext& ctx) override;
   void after_drift(StepContext& ctx, MassBudget&) override;
