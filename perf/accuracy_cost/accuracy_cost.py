@@ -202,6 +202,16 @@ def measure_jet(run_dir: Path, dx: float) -> dict:
 # ----------------------------------------------------------------------------------------------
 # The sweep
 # ----------------------------------------------------------------------------------------------
+def jet_layout(dx: float) -> list[str]:
+    """quick.toml's values that follow the lattice (geometry::nozzle_layout; cases/jet/README.md
+    "Values the other tables need"): buffer/fluid interface z_top − 3 dx, outlet top z_top + dx,
+    outflow layer 3 h, box from 4 dx below the outlet to 2 dx above the buffer (z_top = 750 µm,
+    z_outlet = −4.5 mm at every dx)."""
+    z_top, z_out = 7.5e-4, -4.5e-3
+    return [f"domain.lo=[-6.3e-4, -6.3e-4, {z_out - 4 * dx:.6g}]", f"domain.hi=[6.3e-4, 6.3e-4, {z_top + 2 * dx:.6g}]",
+            f"inflow.interface_z={z_top - 3 * dx:.6g}", f"outlet.z_max={z_top + dx:.6g}", f"outlet.layer={3 * dx:.6g}"]
+
+
 @dataclass
 class Case:
     key: str
@@ -229,11 +239,13 @@ CASES = {
                ["run.output_interval=1e-5"],
                {1.5e-5: [], 1.25e-5: [], 1.125e-5: [], 7.5e-6: []},
                [1.5e-5, 1.25e-5, 1.125e-5], measure_rp, "growth rate (E34) [1/s]"),
-    # The quick jet as `make run` runs it (snapshots off: the analysis runs on the fly). A finer dx
-    # (12.5 µm: ×1.7 particles, ×1.2 steps) costs ≈ 40 CPU minutes: not in the study.
-    "jet": Case("jet", "cases/jet/quick.toml", 1.5e-5, ["output.snapshots=false"], {1.5e-5: []}, [1.5e-5],
+    # The quick jet as `make run` runs it (snapshots off: the analysis runs on the fly). One finer
+    # rung, dx = 12.5 µm (D = 12 dx; ×1.7 particles, ×1.2 steps, ≈ 40 CPU minutes), with the
+    # lattice-bound positions of jet_layout; every other value (the 2.5 kPa cap, A0, α) as the scene's.
+    "jet": Case("jet", "cases/jet/quick.toml", 1.5e-5, ["output.snapshots=false"],
+                {1.5e-5: [], 1.25e-5: jet_layout(1.25e-5)}, [1.5e-5, 1.25e-5],
                 measure_jet, "main-drop diameter D_V vs E37 [µm]",
-                frozenset({"baseline", "float", "dt_x1.5", "cs_x1.5"}), "the scene's c_s = 55 m/s"),
+                frozenset({"baseline", "float", "dt_x1.5", "cs_x1.5", "dx_12.5um"}), "the scene's c_s = 55 m/s"),
 }
 
 JOBS = 1  # simulations running at once (--jobs), recorded with every run

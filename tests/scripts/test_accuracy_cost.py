@@ -9,6 +9,7 @@ import math
 import os
 import sys
 import tempfile
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -89,6 +90,17 @@ with tempfile.TemporaryDirectory() as d:
         pass
 check({s.name for s in ac.settings(True) if s.case == "jet"} == set(ac.CASES["jet"].only),
       "the jet runs other settings than Case.only")
+# 6. The jet's resolution rung moves the lattice-bound values the way quick.toml's own are set:
+#    jet_layout at the scene's dx gives the scene's values.
+scene = tomllib.loads((Path(source) / "cases" / "jet" / "quick.toml").read_text())
+mine = dict(o.split("=", 1) for o in ac.jet_layout(scene["domain"]["spacing"]))
+want = {"domain.lo": scene["domain"]["lo"], "domain.hi": scene["domain"]["hi"],
+        "inflow.interface_z": scene["inflow"]["interface_z"], "outlet.z_max": scene["outlet"]["z_max"],
+        "outlet.layer": scene["outlet"]["layer"]}
+for k, v in want.items():
+    got = json.loads(mine[k]) if k.startswith("domain") else float(mine[k])
+    ok = np.allclose(got, v, rtol=1e-9, atol=0) if isinstance(v, list) else abs(got - v) <= 1e-9 * abs(v)
+    check(ok, f"jet_layout({scene['domain']['spacing']}) {k} = {mine[k]}, quick.toml has {v}")
 
 if failures:
     print("\n".join(failures))
