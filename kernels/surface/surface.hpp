@@ -34,6 +34,7 @@
 #include "core/real.hpp"
 #include "kernels/common/simd.hpp"
 #include "kernels/common/smoothing_kernel.hpp"
+#include "kernels/density/continuity.hpp"
 
 namespace jetsph::kernels {
 
@@ -68,11 +69,15 @@ struct ColourMatrixStage {
     bool cover_vector = false;     // E19 alternative: cover-vector test instead of c < c_surf
     double c_cover = 0.95;         // E19 cover-vector variant: candidate if c < c_cover [-]
     double cover_radius_dx = 0.75; // E19 cover-vector variant: empty-ball radius [dx]
+    ContinuityStage::Params continuity{};  // with In::continuity (Out::drho)
   };
   struct In {
     const Real *__restrict x, *__restrict y, *__restrict z;  // positions [m]
     const Real* __restrict m;                                // masses [kg]
     const std::int32_t* __restrict kind;                     // 0 fluid, 1 wall, 2 buffer
+    /// Optional (null: off): the continuity density's inputs (the same positions, masses and
+    /// kinds), read with Out::drho.
+    const ContinuityStage::In* continuity = nullptr;
   };
   struct Out {
     Real* colour;   // c_i (E17) [-]
@@ -87,6 +92,12 @@ struct ColourMatrixStage {
     /// neighbours and none of each other's values, so the free surface fuses them into one walk
     /// (perf-notes.md, "Levers"); the SIMD version then gives density_sum_simd's values bit for bit.
     Real* wsum = nullptr;
+    /// Optional (with In::continuity; may be null): the continuity density rate dρ/dt, exactly as
+    /// ContinuityStage computes it. It too reads the neighbours and none of pass A's values, and
+    /// shares the pair geometry and W′ with E18, so a step with the continuity density runs both
+    /// in one walk (the SIMD version gives continuity_simd's values to rounding, bit for bit with the
+    /// cubic spike and Wendland C2; 0 on non-fluid rows).
+    Real* drho = nullptr;
   };
   /// |simd − ref| <= tol · max|ref| per field (Real = double); L⁻¹ amplifies by up to 1/det_min.
   static constexpr double tol = 1e-10;
@@ -101,6 +112,7 @@ inline void store_neutral_row(const ColourMatrixStage::Out& out, Index i) {
   }
   out.surface[i] = 0;
   if (out.wsum) out.wsum[i] = 0;
+  if (out.drho) out.drho[i] = 0;
 }
 /// E18's per-row epilogue, shared by the reference and the SIMD version: L_i⁻¹ by cofactors in
 /// double, or I when det L < det_min or the row has fewer than min_neighbours real neighbours;

@@ -7,6 +7,7 @@
 /// Contract of the lists (pair_list.hpp): row i never lists i itself.
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "kernels/common/simd_impl.hpp"
 #include "kernels/surface/surface.hpp"
@@ -17,21 +18,32 @@ namespace {
 constexpr std::int32_t kind_fluid = static_cast<std::int32_t>(Kind::fluid);
 
 // ---------------------------------------------------------------- pass A: E17, E18, E19
-// j-record (x, y, z, V⁰ = m/ρ0).
+// j-record (x, y, z, V⁰ = m/ρ0); with the continuity density (Out::drho) followed by
+// continuity_simd's (v_x, v_y, v_z, ρ) (V = m/ρ, d, 0, 0), its conventions for the dummy and walls.
 RecordBuffer rec_a;
 
 /// Matrix: E18 too (Out::Linv given); else the colour, the kernel sum and the flag only.
-template <KernelKind K, bool Cover, bool Matrix>
+/// Cont: the continuity density rate in the same walk (Out::drho), with continuity_simd's
+/// expressions on the shared r², 1/r and W′ (its values to rounding: surface.hpp Out::drho).
+template <KernelKind K, bool Cover, bool Matrix, bool Cont>
 void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out,
                        const PairListView& list, const ColourMatrixStage::Params& prm) {
-  constexpr int stride = 4;
+  constexpr int stride = Cont ? 12 : 4;
   const Index n_index = index_count(list);
   Real* rec = rec_a.get(n_index, stride);
   const double inv_rho0 = 1.0 / prm.rho0;
+  const ContinuityStage::In ic = Cont ? *in.continuity : ContinuityStage::In{};
+  constexpr auto wall = static_cast<std::int32_t>(Kind::wall);
 #pragma omp parallel for schedule(static)
   for (Index j = 0; j < n_index; ++j) {
     Real* r = rec + std::size_t(j) * stride;
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
+    if constexpr (Cont) {
+      const bool ok = ic.rho[j] > 0;
+      r[4] = ic.vx[j], r[5] = ic.vy[j], r[6] = ic.vz[j], r[7] = ok ? ic.rho[j] : Real(1);
+      r[8] = ok ? ic.m[j] / ic.rho[j] : Real(0), r[9] = ok && ic.kind[j] != wall ? Real(1) : Real(0);
+      r[10] = 0, r[11] = 0;
+    }
   }
   const BKernel<K> ker(prm.h);
   const double rc = support_in_h * prm.h;
@@ -39,6 +51,8 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
   const Real w_self = ker.W(zero).get(0);
   const double w0 = double(w_self);
   const double cover_r2 = (prm.cover_radius_dx * prm.dx) * (prm.cover_radius_dx * prm.dx);
+  const B eta2(Real(ContinuityStage::eta2_in_h2 * prm.h * prm.h));
+  const Real D = Real(2 * prm.continuity.diffusion * prm.h * prm.continuity.sound_speed);
 
 #pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index i = 0; i < list.n_rows; ++i) {
@@ -50,6 +64,9 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
     const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]);
     B c = zero, ws = zero, lxx = zero, lxy = zero, lxz = zero, lyy = zero, lyz = zero, lzz = zero;
     B bx = zero, by = zero, bz = zero, nr = zero;
+    B div = zero, diff = zero;
+    const B vxi(Cont ? ic.vx[i] : Real(0)), vyi(Cont ? ic.vy[i] : Real(0)), vzi(Cont ? ic.vz[i] : Real(0));
+    const B rho_i(Cont ? ic.rho[i] : Real(0));
     const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
       B xj, yj, zj, v0;
@@ -74,7 +91,17 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
         const B e = xsimd::select(nz, rinv, zero);                          // E19 b_i = Σ e_ij
         bx += dx * e; by += dy * e; bz += dz * e;
       }
+      if constexpr (Cont) {  // continuity_simd's pair terms
+        B vxj, vyj, vzj, rho_j, Vj, d_j, pad0, pad1;
+        load4(rec, stride, idx + k, 4, vxj, vyj, vzj, rho_j);
+        load4(rec, stride, idx + k, 8, Vj, d_j, pad0, pad1);
+        const B g = xsimd::select(nz, ker.dW(r) * rinv, zero);              // ∇W_ij = g r_ij
+        const B Vg = Vj * g;
+        div += Vg * ((vxi - vxj) * dx + (vyi - vyj) * dy + (vzi - vzj) * dz);
+        diff -= d_j * Vg * (rho_j - rho_i) * r2 / (r2 + eta2);
+      }
     }
+    if constexpr (Cont) out.drho[i] = Real(ic.rho[i] * hsum(div) + D * hsum(diff));
     const double cs = double(in.m[i]) * inv_rho0 * w0 + double(hsum(c));
     if constexpr (Matrix) {  // E18 as in colour_matrix_ref
       store_correction_inverse(out, i, hsum(lxx), hsum(lxy), hsum(lxz), hsum(lyy), hsum(lyz), hsum(lzz),
@@ -391,15 +418,17 @@ void colour_matrix(const ColourMatrixStage::In& in, const ColourMatrixStage::Out
   if (!(prm.h > 0)) throw std::invalid_argument("colour_matrix: Params::h must be > 0");
   if (prm.cover_vector && !(prm.dx > 0))
     throw std::invalid_argument("colour_matrix: Params::dx must be > 0 with cover_vector");
-  const bool matrix = out.Linv_xx != nullptr;
+  if (bool(in.continuity) != bool(out.drho))
+    throw std::invalid_argument("colour_matrix: In::continuity and Out::drho go together");
+  const bool matrix = out.Linv_xx != nullptr, cont = out.drho != nullptr;
+  auto with_bool = [](bool b, auto&& f) { b ? f(std::true_type{}) : f(std::false_type{}); };
   with_kernel(prm.kernel, [&]<KernelKind K>() {
-    if (prm.cover_vector) {
-      if (matrix) colour_matrix_run<K, true, true>(in, out, list, prm);
-      else colour_matrix_run<K, true, false>(in, out, list, prm);
-    } else {
-      if (matrix) colour_matrix_run<K, false, true>(in, out, list, prm);
-      else colour_matrix_run<K, false, false>(in, out, list, prm);
-    }
+    with_bool(prm.cover_vector, [&](auto cover) {
+      with_bool(matrix, [&](auto mat) {
+        with_bool(cont, [&](auto c) { colour_matrix_run<K, decltype(cover)::value, decltype(mat)::value,
+                                                         decltype(c)::value>(in, out, list, prm); });
+      });
+    });
   });
 }
 

@@ -276,16 +276,21 @@ void Simulation::compute_forces() {
   }
   // C_i = 1 (E11) unless the free-surface correction, run in before_density, sets it.
   std::fill_n(s.corr(), n, Real(1));
+  // With the continuity density: dρ/dt at r^{n+1}, v^{n+½} (step 6 of §8), offered to the
+  // before_density hooks, whose first pair pass may take it along (StepContext::density_rate).
+  physics::StepContext::DensityRate rate{{r.x, r.y, r.z, v.x, v.y, v.z, s.m(), s.rho(), kind},
+                                         {model_.continuity ? s.drho() : nullptr},
+                                         {model_.kernel, model_.h, model_.density_diffusion, model_.eos.cs}};
+  if (model_.continuity) ctx.density_rate = &rate;
   // Rest of passes A–C and C_i (free surface, normals, curvature).
   for (auto& e : effects_) e->before_density(ctx);
 
   // Step 6 of §8: ρ_i = C_i m_i Σ_j W_ij (E10), p_i (E3), fluid particles; or, with the continuity
-  // density, dρ/dt at r^{n+1}, v^{n+½} and the second half-kick of ρ (the first is in step()).
+  // density, dρ/dt (unless pass A computed it) and the second half-kick of ρ (the first is in step()).
   if (model_.continuity) {
-    {
+    if (!rate.done) {
       ScopedTimer t(timers_, timers_.id(kernels::ContinuityStage::name));
-      kernels::continuity({r.x, r.y, r.z, v.x, v.y, v.z, s.m(), s.rho(), kind}, {s.drho()}, search_->list(),
-                          {model_.kernel, model_.h, model_.density_diffusion, model_.eos.cs}, model_.kernels);
+      kernels::continuity(rate.in, rate.out, search_->list(), rate.params, model_.kernels);
     }
     for (auto& e : effects_) e->adjust_density_rate(ctx);
   }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/timers.hpp"
+#include "kernels/density/continuity.hpp"
 #include "neighbours/neighbour_search.hpp"
 #include "particles/particle_store.hpp"
 #include "physics/model.hpp"
@@ -31,6 +32,17 @@ struct StepContext {
   StageTimers& timers;
   double time;  // physical time of the state being evaluated [s]
   double dt;    // current step [s]
+  /// The continuity density's rate dρ/dt of this force pass ([fluid] density = "continuity"; null
+  /// otherwise). It reads r, v, m, ρ and kind, which no before_density hook changes, so an effect
+  /// whose first pair pass walks the same list may compute it there (the free surface's pass A
+  /// does: ColourMatrixStage Out::drho) and set `done`; else the driver runs its own stage.
+  struct DensityRate {
+    kernels::ContinuityStage::In in;
+    kernels::ContinuityStage::Out out;
+    kernels::ContinuityStage::Params params;
+    bool done = false;
+  };
+  DensityRate* density_rate = nullptr;
 };
 
 /// Mass leaving or entering the domain, accumulated by the effects that change particle counts.

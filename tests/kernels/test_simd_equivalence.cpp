@@ -342,6 +342,43 @@ void surface_chain(SimdArch arch, Switches sw) {
     EXPECT_EQ(P.surf, F.surf) << "flag without L, simd " << simd;
     EXPECT_EQ(P.wsum, F.wsum) << "wsum without L, simd " << simd;
   }
+  // With the continuity density's rate in the same walk (In::continuity, Out::drho): pass A's
+  // fields as without it, bit for bit; dρ/dt within the continuity stage's tolerance of both
+  // continuity_ref and continuity_simd (bit for bit with the cubic spike and Wendland C2; with
+  // the quintic GCC contracts the kernel terms W and W′ share differently in one walk: 1 ulp).
+  {
+    const kernels::ContinuityStage::In icont{b.x.data(), b.y.data(), b.z.data(), o.vx.data(), o.vy.data(),
+                                             o.vz.data(), b.m.data(), o.rho.data(), b.kind.data()};
+    auto pf = pa;
+    pf.continuity = {sw.kernel, b.h, 0.1, 50.0};
+    std::vector<Real> alone_ref(n, -1), alone_simd(n, -2);
+    kernels::continuity_ref(icont, {alone_ref.data()}, l, pf.continuity);
+    kernels::continuity_simd(icont, {alone_simd.data()}, l, pf.continuity, arch);
+    auto ia_c = ia;
+    ia_c.continuity = &icont;
+    for (const bool simd : {false, true}) {
+      Surf P(n);
+      std::vector<Real> drho(n, -3);
+      auto out = oa(P);
+      out.drho = drho.data();
+      if (simd) kernels::colour_matrix_simd(ia_c, out, l, pf, arch);
+      else kernels::colour_matrix_ref(ia_c, out, l, pf);
+      const Surf& F = simd ? S : R;
+      EXPECT_EQ(P.c, F.c) << "colour with the continuity rate, simd " << simd;
+      EXPECT_EQ(P.lxx, F.lxx) << "Linv with the continuity rate, simd " << simd;
+      EXPECT_EQ(P.lyz, F.lyz) << "Linv with the continuity rate, simd " << simd;
+      EXPECT_EQ(P.wsum, F.wsum) << "wsum with the continuity rate, simd " << simd;
+      EXPECT_EQ(P.surf, F.surf) << "flag with the continuity rate, simd " << simd;
+      if (simd && sw.kernel != kernels::KernelKind::quintic) {
+        for (Index i = 0; i < b.n; ++i) ASSERT_EQ(drho[i], alone_simd[i]) << "fused drho, row " << i;
+      }
+      expect_close(alone_simd, drho, b.n, "fused drho vs continuity_simd");
+      expect_close(alone_ref, drho, b.n, "fused drho vs continuity_ref");
+    }
+    auto no_out = oa(R);  // In::continuity without Out::drho: refused
+    EXPECT_THROW(kernels::colour_matrix_simd(ia_c, no_out, l, pf, arch), std::invalid_argument);
+    EXPECT_THROW(kernels::colour_matrix_ref(ia_c, no_out, l, pf), std::invalid_argument);
+  }
   Index flagged = 0;
   for (Index i = 0; i < b.n; ++i) flagged += R.surf[i];
   EXPECT_GT(flagged, 50);  // surface and bulk particles both present

@@ -135,9 +135,10 @@ TEST(Pipeline, ContinuityDensityComputesNoDensityCorrection) {
   EXPECT_FALSE(sim.store().has(Field::nearest));
   EXPECT_TRUE(sim.store().has(Field::n_hat));
   sim.step();
-  for (const char* s : {"colour_matrix", "colour_gradient", "curvature", "continuity", "surface_force"})
+  // Pass A takes the continuity density's rate along (StepContext::density_rate): one walk.
+  for (const char* s : {"colour_matrix_continuity", "colour_gradient", "curvature", "surface_force"})
     EXPECT_TRUE(ran(sim, s)) << s;
-  EXPECT_FALSE(ran(sim, "density_correction"));
+  for (const char* s : {"density_correction", "colour_matrix", "continuity"}) EXPECT_FALSE(ran(sim, s)) << s;
 
   try {
     continuity("[surface_tension]\nsigma = 0.072\n[free_surface]\ndensity_correction = true\n");
@@ -150,6 +151,12 @@ TEST(Pipeline, ContinuityDensityComputesNoDensityCorrection) {
   EXPECT_TRUE(sh.sim->store().has(Field::nearest));
   sh.sim->step();
   EXPECT_TRUE(ran(*sh.sim, "colour_gradient"));
+
+  // Without a free surface the driver runs the stage itself.
+  auto bare = continuity("");
+  bare.sim->step();
+  EXPECT_TRUE(ran(*bare.sim, "continuity"));
+  EXPECT_FALSE(ran(*bare.sim, "colour_matrix_continuity"));
 }
 
 // physics.md §9.4: dx = 10 µm, c_s = 110 m/s, v_m = v_ref = 5.5 m/s, σ = 0.072, μ = 1e-3, |g| = 9.81.

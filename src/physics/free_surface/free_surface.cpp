@@ -89,11 +89,17 @@ void FreeSurface::before_density(StepContext& ctx) {
   Real* delta = nullptr;
   if (geometry) L = s.Linv(), g = s.grad_c(), n = s.n_hat(), delta = s.delta();
   {
-    ScopedTimer t(T, T.id(kernels::ColourMatrixStage::name));
-    // Pass A with the density sum of E10 in the same walk (writes_kernel_sum).
-    kernels::colour_matrix({r.x, r.y, r.z, m, kind},
-                           {s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf(), nullptr, s.wsum()}, list,
-                           p_.colour, ctx.model.kernels);
+    // Pass A with the density sum of E10 in the same walk (writes_kernel_sum), and the continuity
+    // density's rate too when the step has one to compute (StepContext::density_rate).
+    auto* rate = ctx.density_rate && !ctx.density_rate->done ? ctx.density_rate : nullptr;
+    ScopedTimer t(T, T.id(rate ? "colour_matrix_continuity" : kernels::ColourMatrixStage::name));
+    auto prm = p_.colour;
+    if (rate) prm.continuity = rate->params;
+    kernels::colour_matrix({r.x, r.y, r.z, m, kind, rate ? &rate->in : nullptr},
+                           {s.colour(), L.xx, L.xy, L.xz, L.yy, L.yz, L.zz, s.surf(), nullptr, s.wsum(),
+                            rate ? rate->out.drho : nullptr},
+                           list, prm, ctx.model.kernels);
+    if (rate) rate->done = true;
     if (p_.flag_hysteresis > 0) apply_flag_hysteresis(ctx);
     nb.refresh_ghosts(s, Field::colour);
     if (geometry) nb.refresh_ghosts(s, Field::Linv);
