@@ -188,21 +188,34 @@ void BM_wall_extrapolation(benchmark::State& state, Backend backend) {
   });
 }
 
+/// Pass A with the continuity density's rate in the same walk (Out::drho), as the quick jet runs
+/// it: pass A's 39 flops per pair + the continuity's 33 less what they share (r² and 1/r 9, q, t
+/// and W′ 5): 58; record fields read: pass A's 4 + (v, ρ) 4 + (V, d) 2. The checksum is dρ/dt's.
+struct ColourMatrixContinuity : kernels::ColourMatrixStage {
+  static constexpr double flops_per_pair = 58;
+  static constexpr double bytes_per_pair = 10 * sizeof(Real) + 8;
+};
+
+template <class Stage>
 void BM_colour_matrix(benchmark::State& state, Backend backend) {
+  constexpr bool cont = std::is_same_v<Stage, ColourMatrixContinuity>;
   auto& sim = *jet().sim;
   auto& st = sim.store();
   const auto& m = sim.model();
-  const auto r = st.r();
+  const auto r = st.r(), v = st.v();
   const auto list = sim.search().list();
   const std::int32_t* kind = st.kind();
   kernels::ColourMatrixStage::Params p;
   p.kernel = m.kernel, p.h = m.h, p.rho0 = m.geometric_rho0(), p.dx = m.dx;
+  p.continuity = {m.kernel, m.h, m.density_diffusion, m.eos.cs};
+  const kernels::ContinuityStage::In ic{r.x, r.y, r.z, v.x, v.y, v.z, st.m(), st.rho(), kind};
   const long long pairs = row_entries(list, [&](Index i) { return kind[i] == kFluid; });
   Scratch s(std::size_t(st.size()) + 64);
-  run_stage<kernels::ColourMatrixStage>(state, backend, list, pairs, st.size(), [&](Backend b, Real* out) {
-    kernels::colour_matrix({r.x, r.y, r.z, st.m(), kind},
-                           {out, s.a[0].data(), s.a[1].data(), s.a[2].data(), s.a[3].data(), s.a[4].data(),
-                            s.a[5].data(), s.i32.data(), nullptr, s.a[6].data()},  // + E10 sum, as the step runs it
+  run_stage<Stage>(state, backend, list, pairs, st.size(), [&](Backend b, Real* out) {
+    kernels::colour_matrix({r.x, r.y, r.z, st.m(), kind, cont ? &ic : nullptr},
+                           {cont ? s.a[7].data() : out, s.a[0].data(), s.a[1].data(), s.a[2].data(), s.a[3].data(),
+                            s.a[4].data(), s.a[5].data(), s.i32.data(), nullptr, s.a[6].data(),  // + E10 sum, as the step runs it
+                            cont ? out : nullptr},
                            list, p, b);
   });
 }
@@ -318,7 +331,9 @@ void register_all() {
     reg("BM_density_sum/jet/" + t, [bk](benchmark::State& s) { BM_density_sum(s, jet_ref, bk); });
     reg("BM_momentum/jet/" + t, [bk](benchmark::State& s) { BM_momentum(s, jet_ref, bk); });
     reg("BM_continuity/jet/" + t, [bk](benchmark::State& s) { BM_continuity(s, jet_ref, bk); });
-    reg("BM_colour_matrix/jet/" + t, [bk](benchmark::State& s) { BM_colour_matrix(s, bk); });
+    reg("BM_colour_matrix/jet/" + t, [bk](benchmark::State& s) { BM_colour_matrix<kernels::ColourMatrixStage>(s, bk); });
+    reg("BM_colour_matrix/jet_continuity/" + t,
+        [bk](benchmark::State& s) { BM_colour_matrix<ColourMatrixContinuity>(s, bk); });
     reg("BM_colour_gradient/jet/" + t,
         [bk](benchmark::State& s) { BM_colour_gradient<kernels::ColourGradientStage>(s, bk); });
     reg("BM_colour_gradient/jet_noE16/" + t, [bk](benchmark::State& s) { BM_colour_gradient<ColourGradientNoE16>(s, bk); });
