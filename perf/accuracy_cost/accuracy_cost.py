@@ -239,13 +239,14 @@ CASES = {
                ["run.output_interval=1e-5"],
                {1.5e-5: [], 1.25e-5: [], 1.125e-5: [], 7.5e-6: []},
                [1.5e-5, 1.25e-5, 1.125e-5], measure_rp, "growth rate (E34) [1/s]"),
-    # The quick jet as `make run` runs it (snapshots off: the analysis runs on the fly). One finer
-    # rung, dx = 12.5 µm (D = 12 dx; ×1.7 particles, ×1.2 steps, ≈ 40 CPU minutes), with the
-    # lattice-bound positions of jet_layout; every other value (the 2.5 kPa cap, A0, α) as the scene's.
+    # The quick jet as `make run` runs it (snapshots off: the analysis runs on the fly). Two finer
+    # rungs, dx = 12.5 µm (D = 12 dx; ×1.6 particles, ×1.2 steps, ≈ 35 CPU minutes) and the paper's
+    # 10 µm (D = 15 dx; ×3 particles, ×1.5 steps, ≈ 80 CPU minutes), with the lattice-bound positions
+    # of jet_layout; every other value (the 2.5 kPa cap, A0, α, c_s) as the scene's.
     "jet": Case("jet", "cases/jet/quick.toml", 1.5e-5, ["output.snapshots=false"],
-                {1.5e-5: [], 1.25e-5: jet_layout(1.25e-5)}, [1.5e-5, 1.25e-5],
+                {1.5e-5: [], 1.25e-5: jet_layout(1.25e-5), 1.0e-5: jet_layout(1.0e-5)}, [1.5e-5, 1.25e-5, 1.0e-5],
                 measure_jet, "main-drop diameter D_V vs E37 [µm]",
-                frozenset({"baseline", "float", "dt_x1.5", "cs_x1.5", "dx_12.5um"}), "the scene's c_s = 55 m/s"),
+                frozenset({"baseline", "float", "dt_x1.5", "cs_x1.5", "dx_12.5um", "dx_10um"}), "the scene's c_s = 55 m/s"),
 }
 
 JOBS = 1  # simulations running at once (--jobs), recorded with every run
