@@ -442,7 +442,10 @@ void Simulation::step() {
     compute_forces();
     check_state("the initial force pass (a^0)");
   }
-  dt_ = model_.dt_fixed > 0 ? model_.dt_fixed : stable_dt();
+  {
+    ScopedTimer t(timers_, timers_.id("time_step"));
+    dt_ = model_.dt_fixed > 0 ? model_.dt_fixed : stable_dt();
+  }
   if (dt_initial_ == 0) dt_initial_ = dt_;
   if (!(dt_ >= run_.dt_collapse * dt_initial_)) {
     // dt collapse: E33 follows the fastest fluid particle (acoustic bound) — name it.
@@ -487,10 +490,16 @@ void Simulation::step() {
   time_ += dt_;
   ++step_;
   {
+    ScopedTimer t(timers_, timers_.id("after_drift"));  // inflow streamlines, outlet
     auto ctx = context();
     for (auto& e : effects_) e->after_drift(ctx, budget_);
   }
-  if (search_->needs_rebuild(s, decomp::max)) {  // a pair may have closed by > skin, or the particle set changed (any rank)
+  bool rebuild;
+  {
+    ScopedTimer t(timers_, timers_.id("list_check"));
+    rebuild = search_->needs_rebuild(s, decomp::max);  // a pair may have closed by > skin, or the particle set changed (any rank)
+  }
+  if (rebuild) {
     rebuild_lists();
   } else {
     ScopedTimer t(timers_, timers_.id("ghosts"));
@@ -510,6 +519,7 @@ void Simulation::step() {
       v1.z[i] += half * a1.z[i];
     }
   }
+  ScopedTimer t(timers_, timers_.id("state_check"));
   check_state("the force pass (steps 2-8 of §8) and the second kick");
 }
 
@@ -519,6 +529,7 @@ bool Simulation::run(io::SnapshotWriter* writer, Progress* progress, const StepH
     check_state("the initial force pass (a^0)");
   }
   const int io_id = timers_.id("output");
+  const int analysis_id = timers_.id("analysis");  // the observers (jet monitor, probes)
   auto snapshot = [&] {
     if (!writer) return;
     ScopedTimer t(timers_, io_id);
@@ -535,7 +546,10 @@ bool Simulation::run(io::SnapshotWriter* writer, Progress* progress, const StepH
   const double eps = 1e-9 * run_.end_time;
   while (time_ < run_.end_time - eps && (run_.max_steps == 0 || step_ < run_.max_steps)) {
     step();
-    for (auto* o : observers_) o->on_step(*this);
+    {
+      ScopedTimer t(timers_, analysis_id);
+      for (auto* o : observers_) o->on_step(*this);
+    }
     if (progress) progress->update(time_, step_, dt_, store_.n_local());
     if (time_ >= next_out_ - eps && time_ < run_.end_time - eps) {
       snapshot();
