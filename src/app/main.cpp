@@ -5,6 +5,7 @@
 /// directory, SIGTERM, SIGINT) after writing a checkpoint: continue with `jetsph restart`.
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <CLI/CLI.hpp>
@@ -299,16 +300,21 @@ int run_command(const std::string& path, const std::string& out_dir, int threads
   return execute(p, path, overrides, out_dir, quiet, "", "");
 }
 
-/// Keys a restart may change with --set: the end of the run and the checkpoint schedule.
+/// Key of a `table.key=value` assignment, blanks trimmed.
+std::string assignment_key(const std::string& assignment) {
+  std::string k = assignment.substr(0, assignment.find('='));
+  k.erase(0, k.find_first_not_of(" \t"));
+  k.erase(k.find_last_not_of(" \t") + 1);
+  return k;
+}
+
+/// Keys a restart may change with --set: the end of the run, the checkpoint schedule, and the
+/// Verlet skin (a list parameter, not physics: perf/locality/skin_sweep.py measures it on a
+/// developed state).
 bool restart_may_set(const std::string& assignment) {
-  const std::string key = assignment.substr(0, assignment.find('='));
-  auto trim = [](std::string s) {
-    s.erase(0, s.find_first_not_of(" \t"));
-    s.erase(s.find_last_not_of(" \t") + 1);
-    return s;
-  };
-  const std::string k = trim(key);
-  return k == "run.end_time" || k == "run.max_steps" || k == "run.progress_interval" || k.starts_with("checkpoint.");
+  const std::string k = assignment_key(assignment);
+  return k == "run.end_time" || k == "run.max_steps" || k == "run.progress_interval" || k.starts_with("checkpoint.") ||
+         k == "domain.verlet_skin";
 }
 
 int restart_command(const std::string& file, std::string out_dir, int threads,
@@ -322,13 +328,16 @@ int restart_command(const std::string& file, std::string out_dir, int threads,
   for (const auto& o : extra)
     if (!restart_may_set(o))
       throw InputError("--set", 0, o.substr(0, o.find('=')),
-                       "a restart may change only run.end_time, run.max_steps, run.progress_interval and "
-                       "checkpoint.* (the rest is the checkpointed run's scene)");
+                       "a restart may change only run.end_time, run.max_steps, run.progress_interval, "
+                       "checkpoint.* and domain.verlet_skin (the rest is the checkpointed run's scene)");
   // Bitwise continuation needs the thread count of the run that wrote the checkpoint.
   omp_set_num_threads(threads > 0 ? threads : info.threads);
   if (threads > 0 && threads != info.threads)
     fmt::print(stderr, "warning: the checkpoint was written with {} threads; {} threads give a valid but not "
                "bitwise identical continuation\n", info.threads, threads);
+  if (std::any_of(extra.begin(), extra.end(), [](const auto& o) { return assignment_key(o) == "domain.verlet_skin"; }))
+    fmt::print(stderr, "warning: a changed Verlet skin gives a valid but not bitwise identical continuation (the "
+               "list's entries and padding move the SIMD lanes' round-off)\n");
   std::vector<std::string> overrides = info.overrides;
   overrides.insert(overrides.end(), extra.begin(), extra.end());
   Prepared p = prepare(scene::Scene::from_string(info.scene_text, info.scene_path, overrides));
@@ -368,8 +377,8 @@ int main(int argc, char** argv) {
   restart->add_option("checkpoint", restart_file, "checkpoint file, e.g. out/checkpoints/ckpt_000001000.h5")->required();
   restart->add_option("--out,-o", restart_out, "output directory (default: the one of the checkpointed run)");
   restart->add_option("--threads,-t", threads, "OpenMP threads (default: those of the checkpointed run)");
-  restart->add_option("--set,-s", overrides, "change run.end_time, run.max_steps, run.progress_interval or "
-                                             "checkpoint.*: table.key=value, repeatable");
+  restart->add_option("--set,-s", overrides, "change run.end_time, run.max_steps, run.progress_interval, "
+                                             "checkpoint.* or domain.verlet_skin: table.key=value, repeatable");
   restart->add_flag("--quiet,-q", quiet, "no progress line");
 
   std::vector<std::string> check_paths;

@@ -13,7 +13,9 @@ on cases/small/dam_break.toml (30 steps); and
      summation density E10 + C_i;
   5. the checkpoint of the last step (checkpoint.at_end, quick.toml as written: start at rest,
      inflow ramp, c_s = 55 m/s): a restart with no step left writes the final snapshot of the
-     uninterrupted run, derived fields of the last force pass (a_s, v_wall, wsum, ...) included.
+     uninterrupted run, derived fields of the last force pass (a_s, v_wall, wsum, ...) included;
+  6. a restart may not change the physics (input error);
+  7. a restart with another Verlet skin is a valid continuation, not a bitwise one (warning).
 Final snapshots are compared dataset by dataset, bit for bit, and must have the same step."""
 import os
 import signal
@@ -179,6 +181,34 @@ with tempfile.TemporaryDirectory() as tmp:
     checked += 1
     if "may change only" not in p.stderr:
         fail(f"restart --set fluid.mu: want an input error naming the allowed keys, got {p.stderr}")
+
+    # 7. a restart may change the Verlet skin (perf/locality/skin_sweep.py): the run goes on with the
+    # new list radius, says it is not a bitwise continuation, and stays at round-off distance from
+    # the uninterrupted run over these few steps.
+    ref = os.path.join(tmp, "jet_ref0")  # case 4's continuity jet and its step-21 checkpoint
+    out = os.path.join(tmp, "skin")
+    p = run(["restart", os.path.join(ref, "checkpoints", "ckpt_000000021.h5"), "--out", out,
+             "--set", "domain.verlet_skin=0.15"])
+    checked += 1
+    if "not bitwise identical" not in p.stderr or "skin = 2.25e-06 m" not in p.stdout:
+        fail(f"restart --set domain.verlet_skin=0.15: want the not-bitwise warning and skin = 0.15 dx in the "
+             f"header, got {p.stderr!r}, {p.stdout[:400]!r}")
+    checked += 1
+    with h5py.File(os.path.join(ref, "checkpoints", "ckpt_000000021.h5"), "r") as c:
+        id_max = int(c["particles/id"][:].max())  # ids given after the checkpoint follow the storage order
+    with h5py.File(last_snapshot(ref), "r") as a, h5py.File(last_snapshot(out), "r") as b:
+        def old_positions(f):
+            ids = f["particles/id"][:]
+            keep = ids <= id_max
+            return ids[keep][np.argsort(ids[keep])], f["particles/r"][:][keep][np.argsort(ids[keep])]
+        (ia, ra), (ib, rb) = old_positions(a), old_positions(b)
+        if a.attrs["step"] != b.attrs["step"] or not np.array_equal(ia, ib):
+            fail(f"skin restart: step {b.attrs['step']} / {len(ib)} particles of the checkpoint, "
+                 f"want {a.attrs['step']} / {len(ia)}")
+        # Measured 2.8e-12 m after 25 steps: round-off, grown through the discrete choices of the step
+        # (E19's flag with hysteresis, the tension cap); a wrong list would move particles by ~dx.
+        elif np.max(np.abs(ra - rb)) > 1e-6 * 1.5e-5:  # m: 1e-6 dx
+            fail(f"skin restart: positions differ by {np.max(np.abs(ra - rb)):.3g} m from the uninterrupted run")
 
 for f in failures:
     print("FAIL:", f)
