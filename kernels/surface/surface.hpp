@@ -213,6 +213,19 @@ inline void store_neutral_row(const ColourGradientStage::Out& out, Index i, Real
     out.nearest[i] = -1;
   }
 }
+/// What both versions of ColourMatrixStage require of their arguments. The fused dρ/dt walks with
+/// pass A's kernel and h, so Params::continuity must name the same ones (the reference walks twice
+/// and would not notice a difference).
+inline void require_params(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out,
+                           const ColourMatrixStage::Params& prm) {
+  if (!(prm.h > 0)) throw std::invalid_argument("colour_matrix: Params::h must be > 0");
+  if (prm.cover_vector && !(prm.dx > 0))
+    throw std::invalid_argument("colour_matrix: Params::dx must be > 0 with cover_vector");
+  if (bool(in.continuity) != bool(out.drho))
+    throw std::invalid_argument("colour_matrix: In::continuity and Out::drho go together");
+  if (out.drho && (prm.continuity.kernel != prm.kernel || prm.continuity.h != prm.h))
+    throw std::invalid_argument("colour_matrix: Params::continuity must have pass A's kernel and h");
+}
 /// The stage needs one of its two output groups (ColourGradientStage::Out).
 inline void require_outputs(const ColourGradientStage::Out& out) {
   if (!out.gx && !out.d_surf) throw std::invalid_argument("colour_gradient: neither g, δ, n̂ nor E16 requested");

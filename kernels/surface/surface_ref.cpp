@@ -280,11 +280,7 @@ void curvature_extension_impl(const CurvatureExtensionStage::In& in,
 // ---------------------------------------------------------------- public entry points
 void colour_matrix_ref(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out,
                        const PairListView& list, const ColourMatrixStage::Params& prm) {
-  require_h(prm.h, "colour_matrix");
-  if (prm.cover_vector && !(prm.dx > 0))
-    throw std::invalid_argument("colour_matrix: Params::dx must be > 0 with cover_vector");
-  if (bool(in.continuity) != bool(out.drho))
-    throw std::invalid_argument("colour_matrix: In::continuity and Out::drho go together");
+  require_params(in, out, prm);
   with_kernel(prm.kernel, [&]<KernelKind K>() { colour_matrix_impl<K>(in, out, list, prm); });
   if (out.drho) continuity_ref(*in.continuity, {out.drho}, list, prm.continuity);  // the reference: two walks
 }

@@ -415,11 +415,7 @@ void curvature_extension_run(const CurvatureExtensionStage::In& in, const Curvat
 void colour_matrix(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out, const PairListView& list,
                    const ColourMatrixStage::Params& prm) {
   require_lanes(list, "colour_matrix");
-  if (!(prm.h > 0)) throw std::invalid_argument("colour_matrix: Params::h must be > 0");
-  if (prm.cover_vector && !(prm.dx > 0))
-    throw std::invalid_argument("colour_matrix: Params::dx must be > 0 with cover_vector");
-  if (bool(in.continuity) != bool(out.drho))
-    throw std::invalid_argument("colour_matrix: In::continuity and Out::drho go together");
+  require_params(in, out, prm);
   const bool matrix = out.Linv_xx != nullptr, cont = out.drho != nullptr;
   auto with_bool = [](bool b, auto&& f) { b ? f(std::true_type{}) : f(std::false_type{}); };
   with_kernel(prm.kernel, [&]<KernelKind K>() {

@@ -378,6 +378,14 @@ void surface_chain(SimdArch arch, Switches sw) {
     auto no_out = oa(R);  // In::continuity without Out::drho: refused
     EXPECT_THROW(kernels::colour_matrix_simd(ia_c, no_out, l, pf, arch), std::invalid_argument);
     EXPECT_THROW(kernels::colour_matrix_ref(ia_c, no_out, l, pf), std::invalid_argument);
+    Surf P(n);  // a dρ/dt with another h than pass A's: refused (the fused walk has one h)
+    std::vector<Real> drho(n);
+    auto out = oa(P);
+    out.drho = drho.data();
+    auto other_h = pf;
+    other_h.continuity.h = 1.5 * b.h;
+    EXPECT_THROW(kernels::colour_matrix_simd(ia_c, out, l, other_h, arch), std::invalid_argument);
+    EXPECT_THROW(kernels::colour_matrix_ref(ia_c, out, l, other_h), std::invalid_argument);
   }
   Index flagged = 0;
   for (Index i = 0; i < b.n; ++i) flagged += R.surf[i];

@@ -127,7 +127,8 @@ TEST(StaticDrop, WaterViscositySettlesWithPlanarCorrectionAndFlagHysteresis) {
 /// surface, and at this stiffness the planar C_i's error is 100× σ/R (cases/jet/README.md, finding
 /// 1); the integrated density has no surface term, so the interior must still come out at 2σ/R.
 /// Without the stress the lattice-start CSF noise ejects a 4-particle clump that stretches to
-/// ρ < ρ0/2 at 253 µs (the run stops, run.density_bound). Particle shifting (C = 1) holds it too,
+/// ρ < ρ0/2 at 253 µs (measured when the density floor held on every particle; a 4-particle clump
+/// is spray for run.density_bound now, Simulation::check_state). Particle shifting (C = 1) holds it too,
 /// but the interior ends 22 % above 2σ/R and ρ drifts +1 % (no ALE term; finding 7).
 TEST(StaticDrop, ContinuityDensityHoldsTheLaplacePressureAtTheJetsSoundSpeed) {
   auto sim = test::load_case("static_drop", {"fluid.density=\"continuity\"", "free_surface.density_correction=false",

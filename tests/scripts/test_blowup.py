@@ -8,10 +8,11 @@ blowup_report.txt; and leave the last good checkpoint in place (and restartable:
 again at the same step). The same scene with run.dt_collapse = 0.9 stops on the time-step check.
 
 The density floor holds only where the support is filled: a fragment of 8 particles (a cube of
-2 x 2 x 2 sites, its own surface tension pulling it together from 0.41 rho0 to 0.57 rho0 in 1 ms)
+2 x 2 x 2 sites, the Tait EOS's uncapped tension pulling it together from 0.41 rho0 to 0.57 rho0 in 1 ms)
 reaches a bulk-like kernel sum (> S~/(2 dx^3)) while far below a 0.3 bound; it is spray, not a
 blow-up, and the run must go on (the quick jet at 7 kHz stopped on such a clump before the support
-was counted in particles)."""
+was counted in particles). The floor itself still fires on a filled support (the dam break with a
+0.1 % bound stops at step 0)."""
 import os
 import re
 import subprocess
@@ -87,6 +88,15 @@ with tempfile.TemporaryDirectory() as tmp:
     p = run(["run", scene, "--out", out, "--set", "run.dt_collapse=0.9"] + BAD)
     check(p.returncode == 3 and "time-step collapse" in p.stderr and "detected after the time-step computation" in p.stderr,
           f"dt collapse: exit {p.returncode}\n{p.stderr}")
+
+    # The floor does fire where the support is filled: with a 0.1 % bound the dam break's first
+    # force pass has particles under the free surface (89 listed neighbours, rho ~ 940 kg/m^3) below
+    # it; a filled-support test that never held would let them (and a stretched bulk) through.
+    out = os.path.join(tmp, "floor")
+    p = run(["run", scene, "--out", out, "--set", "run.density_bound=0.001", "--set", "run.max_steps=5",
+             "--set", "run.output_interval=0.0", "--quiet", "--threads", "1"])
+    check(p.returncode == 3 and "with a filled support" in p.stderr and "at step 0 " in p.stderr,
+          f"density floor on a filled support: exit {p.returncode}, want 3 at step 0\n{p.stderr}")
 
     out = os.path.join(tmp, "fragment")
     frag = os.path.join(tmp, "fragment.toml")

@@ -37,7 +37,8 @@ class FreeSurface final : public Effect {
 
   std::string_view name() const override { return "free_surface"; }
   /// Its own fields, and the surface geometry when it needs the curvature (surface tension or a
-  /// curved C_i). Without it, passes A–B shrink to colour, flag and E16 (before_density).
+  /// curved C_i). Without it, passes A–B shrink to colour, flag and E16 (before_density); E16
+  /// itself runs only when C_i or the shifting's surface projection reads it ("surface_nearest").
   bool uses_fields(std::string_view owner) const override;
   void before_density(StepContext& ctx) override;
   bool writes_kernel_sum() const override { return true; }
