@@ -7,6 +7,7 @@
 /// r = 0 are skipped, non-fluid rows get 0.
 #include "kernels/common/simd_impl.hpp"
 #include "kernels/density/continuity.hpp"
+#include "kernels/density/continuity_pair.hpp"
 
 namespace jetsph::kernels::JETSPH_SIMD_NS {
 namespace {
@@ -52,11 +53,9 @@ void run(const ContinuityStage::In& in, const ContinuityStage::Out& out, const P
       const BB inside = (r2 < rc2) & (r2 > zero);
       const B rinv = rsqrt_nr(floor_r2(r2));
       const B g = xsimd::select(inside, ker.dW(r2 * rinv) * rinv, zero);  // ∇W_ij = g r_ij (mask: momentum_simd)
-      const B Vg = Vj * g;
-      div += Vg * ((vxi - vxj) * dx + (vyi - vyj) * dy + (vzi - vzj) * dz);
-      diff -= d_j * Vg * (rho_j - rho_i) * r2 / (r2 + eta2);  // ψ_ij·∇W_ij / 2 (continuity_ref)
+      continuity_pair(div, diff, g, Vj, d_j, dx, dy, dz, r2, vxi - vxj, vyi - vyj, vzi - vzj, rho_j - rho_i, eta2);
     }
-    out.drho[i] = Real(in.rho[i] * hsum(div) + D * hsum(diff));
+    out.drho[i] = continuity_rate(in.rho[i], div, diff, D);
   }
 }
 

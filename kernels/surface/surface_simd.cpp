@@ -10,6 +10,7 @@
 #include <type_traits>
 
 #include "kernels/common/simd_impl.hpp"
+#include "kernels/density/continuity_pair.hpp"
 #include "kernels/surface/surface.hpp"
 
 namespace jetsph::kernels::JETSPH_SIMD_NS {
@@ -96,12 +97,10 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
         load4(rec, stride, idx + k, 4, vxj, vyj, vzj, rho_j);
         load4(rec, stride, idx + k, 8, Vj, d_j, pad0, pad1);
         const B g = xsimd::select(nz, ker.dW(r) * rinv, zero);              // ∇W_ij = g r_ij
-        const B Vg = Vj * g;
-        div += Vg * ((vxi - vxj) * dx + (vyi - vyj) * dy + (vzi - vzj) * dz);
-        diff -= d_j * Vg * (rho_j - rho_i) * r2 / (r2 + eta2);
+        continuity_pair(div, diff, g, Vj, d_j, dx, dy, dz, r2, vxi - vxj, vyi - vyj, vzi - vzj, rho_j - rho_i, eta2);
       }
     }
-    if constexpr (Cont) out.drho[i] = Real(ic.rho[i] * hsum(div) + D * hsum(diff));
+    if constexpr (Cont) out.drho[i] = continuity_rate(ic.rho[i], div, diff, D);
     const double cs = double(in.m[i]) * inv_rho0 * w0 + double(hsum(c));
     if constexpr (Matrix) {  // E18 as in colour_matrix_ref
       store_correction_inverse(out, i, hsum(lxx), hsum(lxy), hsum(lxz), hsum(lyy), hsum(lyz), hsum(lzz),
