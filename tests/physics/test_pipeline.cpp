@@ -40,12 +40,13 @@ struct Built {
   scene::Scene scene;
   std::unique_ptr<integrator::Simulation> sim;
 };
-Built build(const std::string& extra) {
-  Built b{scene::Scene::from_string(base + extra, "pipeline.toml"), nullptr};
+Built build_scene(const std::string& text) {
+  Built b{scene::Scene::from_string(text, "pipeline.toml"), nullptr};
   b.sim = std::make_unique<integrator::Simulation>(b.scene);
   b.scene.finish();
   return b;
 }
+Built build(const std::string& extra) { return build_scene(base + extra); }
 bool ran(integrator::Simulation& sim, const std::string& stage) {
   for (const auto& e : sim.timers().entries())
     if (e.name == stage && e.calls > 0) return true;
@@ -124,10 +125,7 @@ TEST(Pipeline, ContinuityDensityComputesNoDensityCorrection) {
   auto continuity = [](const std::string& extra) {
     std::string text = base + extra;
     text.replace(text.find("v_ref = 5.5\n"), 12, "v_ref = 5.5\ndensity = \"continuity\"\n");
-    Built b{scene::Scene::from_string(text, "pipeline.toml"), nullptr};
-    b.sim = std::make_unique<integrator::Simulation>(b.scene);
-    b.scene.finish();
-    return b;
+    return build_scene(text);
   };
   auto b = continuity("[surface_tension]\nsigma = 0.072\n");
   auto& sim = *b.sim;
