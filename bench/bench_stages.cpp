@@ -174,7 +174,7 @@ StoreRef lattice_ref() { return {&lattice().store, lattice().search.get(), latti
 void BM_wall_extrapolation(benchmark::State& state, Backend backend) {
   auto& sim = *jet().sim;
   auto& st = sim.store();
-  const auto r = st.r(), v = st.v(), b = st.b();
+  const auto r = st.r(), v = st.v();
   const auto list = sim.search().list();
   const std::int32_t* kind = st.kind();
   const long long pairs = row_entries(list, [&](Index i) { return kind[i] != kFluid; });
@@ -182,9 +182,9 @@ void BM_wall_extrapolation(benchmark::State& state, Backend backend) {
   // in.p is not aliased here: a copy of p is the input, the scratch array the output.
   std::vector<Real> p_in(st.p(), st.p() + st.size());
   run_stage<kernels::WallExtrapolationStage>(state, backend, list, pairs, st.size(), [&](Backend bk, Real* out) {
-    kernels::wall_extrapolation({r.x, r.y, r.z, v.x, v.y, v.z, b.x, b.y, b.z, st.rho(), p_in.data(), kind},
+    kernels::wall_extrapolation({r.x, r.y, r.z, v.x, v.y, v.z, st.rho(), p_in.data(), kind},
                                 {out, s.a[0].data(), s.a[1].data(), s.a[2].data(), nullptr}, list,
-                                {sim.model().kernel, sim.model().h}, bk);
+                                {sim.model().kernel, sim.model().h, sim.body_acceleration()}, bk);
   });
 }
 
@@ -193,7 +193,7 @@ void BM_wall_extrapolation(benchmark::State& state, Backend backend) {
 /// and W′ 5): 58; record fields read: pass A's 4 + (v, ρ) 4 + (V, d) 2. The checksum is dρ/dt's.
 struct ColourMatrixContinuity : kernels::ColourMatrixStage {
   static constexpr double flops_per_pair = 58;
-  static constexpr double bytes_per_pair = 10 * sizeof(Real) + 8;
+  static constexpr double bytes_per_pair = 10 * sizeof(Real) + 4 + kernels::list_bytes_per_entry;
 };
 
 template <class Stage>
@@ -223,7 +223,7 @@ void BM_colour_matrix(benchmark::State& state, Backend backend) {
 /// Pass B without E16, as a step with the continuity density runs it (no C_i reads the nearest
 /// surface particle): the record read is (x, y, z, V⁰) and c_j, 5 of its 8 Reals.
 struct ColourGradientNoE16 : kernels::ColourGradientStage {
-  static constexpr double bytes_per_pair = 5 * sizeof(Real) + 8;
+  static constexpr double bytes_per_pair = 5 * sizeof(Real) + 4 + kernels::list_bytes_per_entry;
 };
 
 template <class Stage>

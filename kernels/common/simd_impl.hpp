@@ -109,12 +109,22 @@ inline B rsqrt_nr(B x) {
 /// test_simd_equivalence). Terms with W′/r must still be masked at r = 0 (see momentum_simd).
 inline B floor_r2(B r2) { return xsimd::max(r2, B(Real(std::numeric_limits<float>::min()))); }
 
-/// Fields off .. off+3 of the records rec[idx[l] * stride + ...], l = 0 .. W−1, transposed into
-/// four registers (lane l = record idx[l]). `off` and `stride` are multiples of 4, the record array
-/// is 64-byte aligned, so each 4-field group is one aligned 4·sizeof(Real)-byte load.
-inline void load4(const Real* __restrict rec, int stride, const Index* __restrict idx, int off, B& f0,
-                  B& f1, B& f2, B& f3) {
-  auto at = [&](int l) { return rec + std::size_t(idx[l]) * std::size_t(stride) + std::size_t(off); };
+/// The j side of one register: list entries k … k+W−1, whose records are rb + d[l]·stride
+/// (rb = the records at the chunk's base slot; core/pair_list.hpp).
+struct JGroup {
+  const Real* __restrict rb;
+  const std::uint16_t* __restrict d;
+  int stride;
+};
+inline JGroup group(const PairListView& list, const Real* rec, int stride, Index k) {
+  return {rec + std::size_t(list.base[k >> list.lane_shift]) * std::size_t(stride), list.delta + k, stride};
+}
+
+/// Fields off .. off+3 of the group's records, transposed into four registers (lane l = the
+/// record of entry l). `off` and `stride` are multiples of 4, the record array is 64-byte aligned,
+/// so each 4-field group is one aligned 4·sizeof(Real)-byte load.
+inline void load4(const JGroup& g, int off, B& f0, B& f1, B& f2, B& f3) {
+  auto at = [&](int l) { return g.rb + std::size_t(g.d[l]) * std::size_t(g.stride) + std::size_t(off); };
 #if defined(JETSPH_SIMD_ARCH_AVX512BW) && !defined(JETSPH_REAL_FLOAT)
   // 8 records × (x y z m): pairs of 256-bit loads into 512-bit rows, then unpack + permute.
   const __m512d t0 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(at(0))), _mm256_load_pd(at(4)), 1);
@@ -193,17 +203,11 @@ struct Lanes {
   explicit Lanes(const B& b) { b.store_aligned(v); }
 };
 
-/// Length of the particle arrays the list may index (PairListView::n_index, or a scan).
-inline Index index_count(const PairListView& list) {
-  if (list.n_index > 0) return list.n_index;
-  Index mx = list.n_rows;
-  const Index n = list.offsets[list.n_rows];
-  for (Index k = 0; k < n; ++k) mx = std::max(mx, list.neighbours[k] + 1);
-  return mx;
-}
-
-/// Rows must be whole registers: the neighbour search pads to kernels::simd_lane.
+/// Rows must be whole registers (the neighbour search pads to kernels::simd_lane) and the list must
+/// say how many particles it indexes.
 inline void require_lanes(const PairListView& list, const char* stage) {
+  if (list.n_index < 1 || list.n_index <= list.n_rows)
+    throw std::invalid_argument(std::string(stage) + " (SIMD): the list's n_index must count the rows, ghosts and the dummy");
   if (list.lane % W != 0)
     throw std::invalid_argument(std::string(stage) + " (SIMD): list rows are padded to " +
                                 std::to_string(list.lane) + ", not a multiple of the " +
@@ -226,8 +230,8 @@ class RecordArena {
   RecordArena(const RecordArena&) = delete;
   RecordArena& operator=(const RecordArena&) = delete;
   ~RecordArena() { release(); }
-  Real* get(Index n_index, int stride) {
-    const std::size_t bytes = std::size_t(n_index) * std::size_t(stride) * sizeof(Real);
+  Real* get(Index slots, int stride) {
+    const std::size_t bytes = std::size_t(slots) * std::size_t(stride) * sizeof(Real);
     if (bytes > bytes_) {
       release();
       void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
@@ -253,26 +257,68 @@ inline RecordArena& record_arena() {
   return arena;
 }
 
-/// A stage's handle on the shared records: valid from get() until the next stage's get().
+/// A stage's handle on the shared records: valid from get() until the next stage's get(). Record
+/// slots are those of the list (core/pair_list.hpp): particle j's record is at slot_of(j), and the
+/// pad slots (one per 65 536) hold copies of the dummy's record.
 class RecordBuffer {
  public:
-  Real* get(Index n_index, int stride) { return record_arena().get(n_index, stride); }
+  /// Records for every slot of `list`, `stride` Reals each (contents undefined until packed).
+  Real* get(const PairListView& list, int stride) {
+    stride_ = std::size_t(stride);
+    n_index_ = list.n_index;
+    slots_ = list.slot_count();
+    return p_ = record_arena().get(slots_, stride);
+  }
+  /// pack(j, record of j) for every particle j < n_index, in parallel; then the pad slots.
+  template <class Pack>
+  void pack_all(Pack&& pack) const {
+#pragma omp parallel for schedule(static)
+    for (Index j = 0; j < n_index_; ++j) pack(j, at(j));
+    fill_pads();
+  }
+  /// Packs what the rows the stage computes (`active(i)`) read: every record when those rows list
+  /// at least n_index entries, else (a sparse set, e.g. the curvature band of a young jet) only
+  /// the j listed in the active rows and the dummy, serially (a j listed by several rows is
+  /// written again with the same values; no two threads write one record). Then the pad slots.
+  template <class Active, class Pack>
+  void pack_rows(const PairListView& list, Active&& active, Pack&& pack) const {
+    long long entries = 0;
+    for (Index i = 0; i < list.n_rows; ++i)
+      if (active(i)) entries += list.offsets[i + 1] - list.offsets[i];
+    if (entries >= n_index_) return pack_all(pack);
+    for (Index i = 0; i < list.n_rows; ++i)
+      if (active(i))
+        for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+          const Index j = list.neighbour(k);
+          pack(j, at(j));
+        }
+    pack(n_index_ - 1, at(n_index_ - 1));
+    fill_pads();
+  }
+
+ private:
+  Real* at(Index j) const { return p_ + std::size_t(slot_of(j)) * stride_; }
+  void fill_pads() const {
+    const Real* dummy = at(n_index_ - 1);
+    for (Index s = max_delta; s < slots_ - 1; s += slot_window)
+      std::copy(dummy, dummy + stride_, p_ + std::size_t(s) * stride_);
+  }
+  Real* p_ = nullptr;
+  std::size_t stride_ = 0;
+  Index n_index_ = 0, slots_ = 0;
 };
 
 }  // namespace jetsph::kernels::JETSPH_SIMD_NS
 
 namespace jetsph::kernels::JETSPH_SIMD_NS {
 
-/// One field of W records (lane l = record idx[l]) by scalar loads and inserts: for a field that
-/// does not fill a 4-group (cheaper than a transpose of a group for one useful field).
+/// One field of the group's records by scalar loads and inserts: for a field that does not fill
+/// a 4-group (cheaper than a transpose of a group for one useful field).
 template <std::size_t... L>
-inline B load1_impl(const Real* __restrict rec, int stride, const Index* __restrict idx, int off,
-                    std::index_sequence<L...>) {
-  return B{rec[std::size_t(idx[L]) * std::size_t(stride) + std::size_t(off)]...};
+inline B load1_impl(const JGroup& g, int off, std::index_sequence<L...>) {
+  return B{g.rb[std::size_t(g.d[L]) * std::size_t(g.stride) + std::size_t(off)]...};
 }
-inline B load1(const Real* __restrict rec, int stride, const Index* __restrict idx, int off) {
-  return load1_impl(rec, stride, idx, off, std::make_index_sequence<std::size_t(W)>{});
-}
+inline B load1(const JGroup& g, int off) { return load1_impl(g, off, std::make_index_sequence<std::size_t(W)>{}); }
 
 /// Kernel W(r), W′(r) on registers for a fixed h (the scalar Kernel<K> with batch arithmetic).
 template <KernelKind K>
@@ -283,28 +329,5 @@ struct BKernel {
   B W(B r) const { return w_scale * KernelShape<K>::w(r * inv_h); }
   B dW(B r) const { return dw_scale * KernelShape<K>::dw(r * inv_h); }
 };
-
-}  // namespace jetsph::kernels::JETSPH_SIMD_NS
-
-namespace jetsph::kernels::JETSPH_SIMD_NS {
-
-/// Packs the j-records a stage reads: `pack(j)` for every particle in parallel when the rows the
-/// stage computes (`active(i)`) list at least n_index entries, else (a sparse set, e.g. the
-/// curvature band of a young jet) only the j listed in the active rows, serially (a j listed by
-/// several rows is written again with the same values; no two threads write one record).
-template <class Active, class Pack>
-void pack_records(const PairListView& list, Index n_index, Active&& active, Pack&& pack) {
-  long long entries = 0;
-  for (Index i = 0; i < list.n_rows; ++i)
-    if (active(i)) entries += list.offsets[i + 1] - list.offsets[i];
-  if (entries >= n_index) {
-#pragma omp parallel for schedule(static)
-    for (Index j = 0; j < n_index; ++j) pack(j);
-    return;
-  }
-  for (Index i = 0; i < list.n_rows; ++i)
-    if (active(i))
-      for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) pack(list.neighbours[k]);
-}
 
 }  // namespace jetsph::kernels::JETSPH_SIMD_NS

@@ -27,7 +27,7 @@ struct ContinuityStage {
   // per listed pair: r (9 incl. sqrt), W′/r (6), V_j g (1), (v_i − v_j)·r_ij (8), accumulate (2),
   // diffusion (ρ_j − ρ_i) g V_j r²/(r² + η²) (6), accumulate (1)
   static constexpr double flops_per_pair = 33;
-  static constexpr double bytes_per_pair = 8 * sizeof(Real) + sizeof(std::int32_t) + sizeof(Index);
+  static constexpr double bytes_per_pair = 8 * sizeof(Real) + sizeof(std::int32_t) + list_bytes_per_entry;
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;

@@ -18,17 +18,14 @@ RecordBuffer records;
 template <KernelKind K>
 void run(const ContinuityStage::In& in, const ContinuityStage::Out& out, const PairListView& list,
          const ContinuityStage::Params& p) {
-  const Index n_index = index_count(list);
-  Real* rec = records.get(n_index, stride);
+  Real* rec = records.get(list, stride);
   constexpr auto wall = static_cast<std::int32_t>(Kind::wall);
-#pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n_index; ++j) {
-    Real* r = rec + std::size_t(j) * stride;
+  records.pack_all([&](Index j, Real* r) {
     const bool ok = in.rho[j] > 0;
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = ok ? in.m[j] / in.rho[j] : Real(0);
     r[4] = in.vx[j], r[5] = in.vy[j], r[6] = in.vz[j], r[7] = ok ? in.rho[j] : Real(1);
     r[8] = ok && in.kind[j] != wall ? Real(1) : Real(0), r[9] = 0, r[10] = 0, r[11] = 0;
-  }
+  });
   const BKernel<K> ker(p.h);
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc)), zero(Real(0)), eta2(Real(ContinuityStage::eta2_in_h2 * p.h * p.h));
@@ -42,12 +39,12 @@ void run(const ContinuityStage::In& in, const ContinuityStage::Out& out, const P
     const B xi(in.x[i]), yi(in.y[i]), zi(in.z[i]), vxi(in.vx[i]), vyi(in.vy[i]), vzi(in.vz[i]);
     const B rho_i(in.rho[i]);
     B div = zero, diff = zero;
-    const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      const JGroup jg = group(list, rec, stride, k);
       B xj, yj, zj, Vj, vxj, vyj, vzj, rho_j;
-      load4(rec, stride, idx + k, 0, xj, yj, zj, Vj);
-      load4(rec, stride, idx + k, 4, vxj, vyj, vzj, rho_j);
-      const B d_j = load1(rec, stride, idx + k, 8);
+      load4(jg, 0, xj, yj, zj, Vj);
+      load4(jg, 4, vxj, vyj, vzj, rho_j);
+      const B d_j = load1(jg, 8);
       const B dx = xi - xj, dy = yi - yj, dz = zi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB inside = (r2 < rc2) & (r2 > zero);

@@ -17,7 +17,7 @@ struct DensitySumStage {
   static constexpr std::string_view name = "density_sum";
   // per listed pair: 3 sub, 3 mul + 2 add (r²), compare, sqrt, mul (q), sub, max, 3 mul (t³σ), add
   static constexpr double flops_per_pair = 15;
-  static constexpr double bytes_per_pair = 3 * sizeof(Real) + sizeof(Index);  // x, y, z of j + index
+  static constexpr double bytes_per_pair = 3 * sizeof(Real) + list_bytes_per_entry;  // x, y, z of j + list
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;

@@ -14,13 +14,10 @@ RecordBuffer records;
 template <KernelKind K>
 void run(const DensitySumStage::In& in, const DensitySumStage::Out& out, const PairListView& list,
          const DensitySumStage::Params& p) {
-  const Index n_index = index_count(list);
-  Real* rec = records.get(n_index, stride);
-#pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n_index; ++j) {
-    Real* r = rec + std::size_t(j) * stride;
+  Real* rec = records.get(list, stride);
+  records.pack_all([&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = 0;
-  }
+  });
   const BKernel<K> ker(p.h);
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc));
@@ -33,10 +30,10 @@ void run(const DensitySumStage::In& in, const DensitySumStage::Out& out, const P
     }
     const B xi(in.x[i]), yi(in.y[i]), zi(in.z[i]);
     B sum(Real(0));
-    const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      const JGroup jg = group(list, rec, stride, k);
       B xj, yj, zj, pad;
-      load4(rec, stride, idx + k, 0, xj, yj, zj, pad);
+      load4(jg, 0, xj, yj, zj, pad);
       const B dx = xi - xj, dy = yi - yj, dz = zi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const B r = r2 * rsqrt_nr(floor_r2(r2));  // r = 0 exactly for coincident particles

@@ -37,7 +37,7 @@ struct MomentumStage {
   // per listed pair: r (8 incl. sqrt), W' (5), V_j² (2), p̃ (6), pressure term (3), viscous (9),
   // accumulate (6) — counted in momentum_ref.cpp
   static constexpr double flops_per_pair = 45;
-  static constexpr double bytes_per_pair = 9 * sizeof(Real) + sizeof(Index);  // x,y,z,u,m,ρ,p of j
+  static constexpr double bytes_per_pair = 9 * sizeof(Real) + list_bytes_per_entry;  // x,y,z,u,m,ρ,p of j + list
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;

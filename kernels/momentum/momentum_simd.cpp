@@ -16,17 +16,14 @@ RecordBuffer records;
 template <KernelKind K>
 void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairListView& list,
          const MomentumStage::Params& p) {
-  const Index n_index = index_count(list);
-  Real* rec = records.get(n_index, stride);
-#pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n_index; ++j) {
-    Real* r = rec + std::size_t(j) * stride;
+  Real* rec = records.get(list, stride);
+  records.pack_all([&](Index j, Real* r) {
     const bool ok = in.rho[j] > 0;
     const Real V = ok ? in.m[j] / in.rho[j] : Real(0);
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = V * V;
     r[4] = in.ux[j], r[5] = in.uy[j], r[6] = in.uz[j], r[7] = ok ? in.rho[j] : Real(1);
     r[8] = ok ? in.p[j] : Real(0), r[9] = 0, r[10] = 0, r[11] = 0;
-  }
+  });
   const BKernel<K> ker(p.h);
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc)), zero(Real(0)), mu(Real(p.mu));
@@ -45,12 +42,12 @@ void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairL
     const B xi(in.x[i]), yi(in.y[i]), zi(in.z[i]), vxi(in.vx[i]), vyi(in.vy[i]), vzi(in.vz[i]);
     const B rho_i(in.rho[i]), p_i(in.p[i]), Vi2(Vi * Vi);
     B ax = zero, ay = zero, az = zero;
-    const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      const JGroup jg = group(list, rec, stride, k);
       B xj, yj, zj, Vj2, uxj, uyj, uzj, rho_j;
-      load4(rec, stride, idx + k, 0, xj, yj, zj, Vj2);
-      load4(rec, stride, idx + k, 4, uxj, uyj, uzj, rho_j);
-      const B p_j = load1(rec, stride, idx + k, 8);
+      load4(jg, 0, xj, yj, zj, Vj2);
+      load4(jg, 4, uxj, uyj, uzj, rho_j);
+      const B p_j = load1(jg, 8);
       const B dx = xi - xj, dy = yi - yj, dz = zi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB inside = (r2 < rc2) & (r2 > zero);

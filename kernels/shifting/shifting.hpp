@@ -32,6 +32,7 @@
 
 #include "core/pair_list.hpp"
 #include "core/real.hpp"
+#include "kernels/common/simd.hpp"
 #include "kernels/common/smoothing_kernel.hpp"
 
 namespace jetsph::kernels {
@@ -40,7 +41,7 @@ struct ShiftingStage {
   static constexpr std::string_view name = "shifting";
   // per listed pair: 3 sub, r² (5), compare, sqrt, W and W' (~10), ratio^n (4), 3 fma
   static constexpr double flops_per_pair = 30;
-  static constexpr double bytes_per_pair = 4 * sizeof(Real) + sizeof(Index);  // x, y, z, m of j + index
+  static constexpr double bytes_per_pair = 4 * sizeof(Real) + list_bytes_per_entry;  // x, y, z, m of j + list
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;       // smoothing length [m]

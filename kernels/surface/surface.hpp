@@ -53,8 +53,8 @@ struct ColourMatrixStage {
   /// (b += d/r) and a second sweep of the row, 8 per pair (probe-point distance²). With Out::wsum
   /// (as the step runs it) 1 more (the add of W).
   static constexpr double flops_per_pair = 38;
-  /// j loads, no reuse: x, y, z, m + kind + index.
-  static constexpr double bytes_per_pair = 4 * sizeof(Real) + 8;
+  /// j loads, no reuse: x, y, z, m + kind + list entry.
+  static constexpr double bytes_per_pair = 4 * sizeof(Real) + 4 + list_bytes_per_entry;
   /// Per fluid row: self term 2, cofactors 9, det 5, 1/det 1, six inverse entries 15 (3 reuse
   /// the cofactors).
   static constexpr double flops_per_particle = 32;
@@ -156,8 +156,8 @@ struct ColourGradientStage {
   /// geometry 9, kernel 5 (q, t, W′ 3), V⁰ 1, c_j − c_i 1, s = V⁰Δc W′/r 3, g 6 (3 mul + 3 add).
   /// The nearest-surface search only compares. literal_normal adds 10 per pair.
   static constexpr double flops_per_pair = 25;
-  /// j loads: x, y, z, m, colour + kind + surface flag + index.
-  static constexpr double bytes_per_pair = 5 * sizeof(Real) + 12;
+  /// j loads: x, y, z, m, colour + kind + surface flag + list entry.
+  static constexpr double bytes_per_pair = 5 * sizeof(Real) + 8 + list_bytes_per_entry;
   /// Per fluid row: n = L⁻¹g 15, |g| 6, |n| 6, δ 1, n̂ 4, |n|h 1, d_i 2.
   static constexpr double flops_per_particle = 35;
   struct Params {
@@ -255,8 +255,8 @@ struct CurvatureStage {
   /// Counted in surface_ref.cpp (cubic spike, pair inside the support with j ∈ B):
   /// geometry 9, kernel 5, V⁰W′/r 3, ∇W 3, L⁻¹∇W 15, n̂_j − n̂_i 3, dot 5, accumulate 1.
   static constexpr double flops_per_pair = 44;
-  /// j loads: x, y, z, m, colour, n̂ (3) + kind + index.
-  static constexpr double bytes_per_pair = 8 * sizeof(Real) + 8;
+  /// j loads: x, y, z, m, colour, n̂ (3) + kind + list entry.
+  static constexpr double bytes_per_pair = 8 * sizeof(Real) + 4 + list_bytes_per_entry;
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;           // smoothing length [m] (required, > 0)
@@ -304,8 +304,8 @@ struct CurvatureExtensionStage {
   /// Counted in surface_ref.cpp (cubic spike, pair inside the support with j ∈ B):
   /// geometry 9, kernel 6 (q, t, W 4), numerator 2, denominator 1.
   static constexpr double flops_per_pair = 18;
-  /// j loads: x, y, z, colour, κ + kind + index.
-  static constexpr double bytes_per_pair = 5 * sizeof(Real) + 8;
+  /// j loads: x, y, z, colour, κ + kind + list entry.
+  static constexpr double bytes_per_pair = 5 * sizeof(Real) + 4 + list_bytes_per_entry;
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;            // smoothing length [m] (required, > 0)

@@ -30,14 +30,11 @@ template <KernelKind K, bool Cover, bool Matrix, bool Cont>
 void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage::Out& out,
                        const PairListView& list, const ColourMatrixStage::Params& prm) {
   constexpr int stride = Cont ? 12 : 4;
-  const Index n_index = index_count(list);
-  Real* rec = rec_a.get(n_index, stride);
+  Real* rec = rec_a.get(list, stride);
   const double inv_rho0 = 1.0 / prm.rho0;
   const ContinuityStage::In ic = Cont ? *in.continuity : ContinuityStage::In{};
   constexpr auto wall = static_cast<std::int32_t>(Kind::wall);
-#pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n_index; ++j) {
-    Real* r = rec + std::size_t(j) * stride;
+  rec_a.pack_all([&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
     if constexpr (Cont) {
       const bool ok = ic.rho[j] > 0;
@@ -45,7 +42,7 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
       r[8] = ok ? ic.m[j] / ic.rho[j] : Real(0), r[9] = ok && ic.kind[j] != wall ? Real(1) : Real(0);
       r[10] = 0, r[11] = 0;
     }
-  }
+  });
   const BKernel<K> ker(prm.h);
   const double rc = support_in_h * prm.h;
   const B rc2(Real(rc * rc)), zero(Real(0)), one(Real(1));
@@ -68,10 +65,10 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
     B div = zero, diff = zero;
     const B vxi(Cont ? ic.vx[i] : Real(0)), vyi(Cont ? ic.vy[i] : Real(0)), vzi(Cont ? ic.vz[i] : Real(0));
     const B rho_i(Cont ? ic.rho[i] : Real(0));
-    const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      const JGroup jg = group(list, rec, stride, k);
       B xj, yj, zj, v0;
-      load4(rec, stride, idx + k, 0, xj, yj, zj, v0);
+      load4(jg, 0, xj, yj, zj, v0);
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB in_rc = r2 < rc2;
@@ -94,8 +91,8 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
       }
       if constexpr (Cont) {  // continuity_simd's pair terms
         B vxj, vyj, vzj, rho_j, Vj, d_j, pad0, pad1;
-        load4(rec, stride, idx + k, 4, vxj, vyj, vzj, rho_j);
-        load4(rec, stride, idx + k, 8, Vj, d_j, pad0, pad1);
+        load4(jg, 4, vxj, vyj, vzj, rho_j);
+        load4(jg, 8, Vj, d_j, pad0, pad1);
         const B g = xsimd::select(nz, ker.dW(r) * rinv, zero);              // ∇W_ij = g r_ij
         continuity_pair(div, diff, g, Vj, d_j, dx, dy, dz, r2, vxi - vxj, vyi - vyj, vzi - vzj, rho_j - rho_i, eta2);
       }
@@ -122,7 +119,7 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
         const double px = xi + s * Bx, py = yi + s * By, pz = zi + s * Bz;
         flag = 1;
         for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-          const Index j = list.neighbours[k];
+          const Index j = list.neighbour(k);
           if (j == i || in.m[j] <= 0) continue;
           const double qx = px - in.x[j], qy = py - in.y[j], qz = pz - in.z[j];
           if (qx * qx + qy * qy + qz * qz < cover_r2) {
@@ -186,16 +183,14 @@ struct NearestLanes {
 void nearest_surface_run(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
                          const PairListView& list, const ColourGradientStage::Params& prm) {
   constexpr int stride = 4;
-  const Index n_index = index_count(list);
+  const Index n_index = list.n_index;
   if (double(n_index) > std::ldexp(1.0, std::numeric_limits<Real>::digits))
     throw std::invalid_argument("colour_gradient (SIMD): particle indices not exact in Real");
-  Real* rec = rec_b.get(n_index, stride);
-#pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n_index; ++j) {
-    Real* r = rec + std::size_t(j) * stride;
+  Real* rec = rec_b.get(list, stride);
+  rec_b.pack_all([&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j];
     r[3] = (in.kind[j] == kind_fluid && in.surface[j]) ? Real(j) : Real(-1);
-  }
+  });
   const double rc = support_in_h * prm.h;
   const B rc2(Real(rc * rc)), zero(Real(0));
   const double delta_off = prm.delta_off_dx * prm.dx;
@@ -209,10 +204,10 @@ void nearest_surface_run(const ColourGradientStage::In& in, const ColourGradient
     }
     const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]);
     NearestLanes best(n_index);
-    const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      const JGroup jg = group(list, rec, stride, k);
       B xj, yj, zj, jr;
-      load4(rec, stride, idx + k, 0, xj, yj, zj, jr);
+      load4(jg, 0, xj, yj, zj, jr);
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       best.update((r2 < rc2) & (jr >= zero), r2, jr, xj, yj, zj);
@@ -225,20 +220,18 @@ template <KernelKind K, bool Literal, bool Nearest>
 void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradientStage::Out& out,
                          const PairListView& list, const ColourGradientStage::Params& prm) {
   constexpr int stride = 8;
-  const Index n_index = index_count(list);
+  const Index n_index = list.n_index;
   if (double(n_index) > std::ldexp(1.0, std::numeric_limits<Real>::digits))
     throw std::invalid_argument("colour_gradient (SIMD): particle indices not exact in Real");
-  Real* rec = rec_b.get(n_index, stride);
+  Real* rec = rec_b.get(list, stride);
   const double inv_rho0 = 1.0 / prm.rho0;
-#pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n_index; ++j) {
-    Real* r = rec + std::size_t(j) * stride;
+  rec_b.pack_all([&](Index j, Real* r) {
     const bool fluid = in.kind[j] == kind_fluid;
     const Real cj = fluid ? in.colour[j] : Real(1);
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
     r[4] = cj, r[5] = (fluid && in.surface[j]) ? Real(1) : Real(0), r[6] = Real(j);
     r[7] = cj != 0 ? Real(1) / cj : Real(0);
-  }
+  });
   const BKernel<K> ker(prm.h);
   const double rc = support_in_h * prm.h;
   const B rc2(Real(rc * rc)), zero(Real(0));
@@ -255,12 +248,12 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
     const B inv_ci(Literal ? Real(1) / in.colour[i] : Real(0));
     B gx = zero, gy = zero, gz = zero, lx = zero, ly = zero, lz = zero;
     NearestLanes best(n_index);
-    const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      const JGroup jg = group(list, rec, stride, k);
       B xj, yj, zj, v0, cj, sj, jr, inv_cj;
-      load4(rec, stride, idx + k, 0, xj, yj, zj, v0);
-      if constexpr (Nearest || Literal) load4(rec, stride, idx + k, 4, cj, sj, jr, inv_cj);
-      else cj = load1(rec, stride, idx + k, 4);  // c_j alone: 5 of the record's 8 Reals
+      load4(jg, 0, xj, yj, zj, v0);
+      if constexpr (Nearest || Literal) load4(jg, 4, cj, sj, jr, inv_cj);
+      else cj = load1(jg, 4);  // c_j alone: 5 of the record's 8 Reals
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB in_rc = r2 < rc2;
@@ -306,14 +299,12 @@ template <KernelKind K>
 void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out, const PairListView& list,
                    const CurvatureStage::Params& prm) {
   constexpr int stride = 8;
-  const Index n_index = index_count(list);
-  Real* rec = rec_c1.get(n_index, stride);
+  Real* rec = rec_c1.get(list, stride);
   const double inv_rho0 = 1.0 / prm.rho0;
   auto in_band = [&](Index j) {
     return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
   };
-  pack_records(list, n_index, in_band, [&](Index j) {
-    Real* r = rec + std::size_t(j) * stride;
+  rec_c1.pack_rows(list, in_band, [&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
     r[4] = in.n_hat_x[j], r[5] = in.n_hat_y[j], r[6] = in.n_hat_z[j];
     r[7] = (!prm.band || in_band(j)) ? Real(1) : Real(0);
@@ -333,11 +324,11 @@ void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out,
     const B xx(in.Linv_xx[i]), xy(in.Linv_xy[i]), xz(in.Linv_xz[i]), yy(in.Linv_yy[i]), yz(in.Linv_yz[i]),
         zz(in.Linv_zz[i]);
     B kappa = zero;
-    const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      const JGroup jg = group(list, rec, stride, k);
       B xj, yj, zj, v0, nxj, nyj, nzj, bj;
-      load4(rec, stride, idx + k, 0, xj, yj, zj, v0);
-      load4(rec, stride, idx + k, 4, nxj, nyj, nzj, bj);
+      load4(jg, 0, xj, yj, zj, v0);
+      load4(jg, 4, nxj, nyj, nzj, bj);
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB use = (r2 < rc2) & (r2 > zero) & (bj > zero);
@@ -361,8 +352,7 @@ template <KernelKind K>
 void curvature_extension_run(const CurvatureExtensionStage::In& in, const CurvatureExtensionStage::Out& out,
                              const PairListView& list, const CurvatureExtensionStage::Params& prm) {
   constexpr int stride = 8;
-  const Index n_index = index_count(list);
-  Real* rec = rec_c2.get(n_index, stride);
+  Real* rec = rec_c2.get(list, stride);
   auto in_band = [&](Index j) {
     return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
   };
@@ -371,8 +361,7 @@ void curvature_extension_run(const CurvatureExtensionStage::In& in, const Curvat
     const double g2 = double(in.gx[i]) * in.gx[i] + double(in.gy[i]) * in.gy[i] + double(in.gz[i]) * in.gz[i];
     return in.kind[i] == kind_fluid && (g2 >= g_min2 || (prm.extend_to_surface && in.surface[i] != 0));
   };
-  pack_records(list, n_index, in_F, [&](Index j) {
-    Real* r = rec + std::size_t(j) * stride;
+  rec_c2.pack_rows(list, in_F, [&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = in_band(j) ? Real(1) : Real(0);
     r[4] = in.kappa[j], r[5] = 0, r[6] = 0, r[7] = 0;
   });
@@ -389,11 +378,11 @@ void curvature_extension_run(const CurvatureExtensionStage::In& in, const Curvat
     }
     const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]);
     B num = zero, den = zero;
-    const Index* idx = list.neighbours;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
+      const JGroup jg = group(list, rec, stride, k);
       B xj, yj, zj, bj;
-      load4(rec, stride, idx + k, 0, xj, yj, zj, bj);
-      const B kj = load1(rec, stride, idx + k, 4);
+      load4(jg, 0, xj, yj, zj, bj);
+      const B kj = load1(jg, 4);
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const B w = xsimd::select((r2 < rc2) & (bj > zero), ker.W(r2 * rsqrt_nr(floor_r2(r2))), zero);

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "core/body_acceleration.hpp"
 #include "core/pair_list.hpp"
 #include "core/real.hpp"
 #include "kernels/common/simd.hpp"
@@ -19,14 +20,14 @@ namespace jetsph::kernels {
 struct WallExtrapolationStage {
   static constexpr std::string_view name = "wall_extrapolation";
   static constexpr double flops_per_pair = 30;
-  static constexpr double bytes_per_pair = 11 * sizeof(Real) + 4 + sizeof(Index);
+  static constexpr double bytes_per_pair = 11 * sizeof(Real) + 4 + list_bytes_per_entry;
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;
+    BodyAcceleration body{};  // b_f of the fluid neighbours, from their kind and z [m s^-2]
   };
   struct In {
     const Real *x, *y, *z, *vx, *vy, *vz;
-    const Real *bx, *by, *bz;  // body acceleration of each particle [m s^-2]
     const Real *rho, *p;
     const std::int32_t* kind;
   };

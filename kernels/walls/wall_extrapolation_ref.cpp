@@ -18,7 +18,7 @@ void wall_extrapolation_ref(const WallExtrapolationStage::In& in, const WallExtr
       double sw = 0, sp = 0, svx = 0, svy = 0, svz = 0;
       int nf = 0;
       for (Index k = list.offsets[w]; k < list.offsets[w + 1]; ++k) {
-        const Index f = list.neighbours[k];
+        const Index f = list.neighbour(k);
         if (in.kind[f] != fluid) continue;
         const double dx = double(in.x[w]) - in.x[f], dy = double(in.y[w]) - in.y[f],
                      dz = double(in.z[w]) - in.z[f];
@@ -26,7 +26,9 @@ void wall_extrapolation_ref(const WallExtrapolationStage::In& in, const WallExtr
         if (r2 >= rc2) continue;
         const double Wwf = W.W(std::sqrt(r2));
         // (b_f − a_w)·r_wf with a_w = 0 (fixed walls; the buffer moves uniformly)
-        const double b_dot_r = double(in.bx[f]) * dx + double(in.by[f]) * dy + double(in.bz[f]) * dz;
+        Real bx, by, bz;
+        p.body.at(true, in.z[f], bx, by, bz);
+        const double b_dot_r = double(bx) * dx + double(by) * dy + double(bz) * dz;
         sw += Wwf;
         sp += (double(in.p[f]) + double(in.rho[f]) * b_dot_r) * Wwf;
         svx += Wwf * in.vx[f];

@@ -16,15 +16,13 @@ template <KernelKind K>
 void run(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out& out, const PairListView& list,
          const WallExtrapolationStage::Params& p) {
   constexpr auto fluid = static_cast<std::int32_t>(Kind::fluid);
-  const Index n_index = index_count(list);
-  Real* rec = records.get(n_index, stride);
-#pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n_index; ++j) {
-    Real* r = rec + std::size_t(j) * stride;
+  Real* rec = records.get(list, stride);
+  records.pack_all([&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = in.kind[j] == fluid ? Real(1) : Real(0);
     r[4] = in.vx[j], r[5] = in.vy[j], r[6] = in.vz[j], r[7] = in.p[j];
-    r[8] = in.bx[j], r[9] = in.by[j], r[10] = in.bz[j], r[11] = in.rho[j];
-  }
+    p.body.at(in.kind[j] == fluid, in.z[j], r[8], r[9], r[10]);
+    r[11] = in.rho[j];
+  });
   const BKernel<K> ker(p.h);
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc)), zero(Real(0)), one(Real(1));
@@ -33,16 +31,16 @@ void run(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out
     if (in.kind[w] == fluid) continue;
     const B xw(in.x[w]), yw(in.y[w]), zw(in.z[w]);
     B sw = zero, sp = zero, svx = zero, svy = zero, svz = zero, nf = zero;
-    const Index* idx = list.neighbours;
     for (Index k = list.offsets[w]; k < list.offsets[w + 1]; k += W) {
+      const JGroup jg = group(list, rec, stride, k);
       B xf, yf, zf, fl, vx, vy, vz, pf, bx, by, bz, rho;
-      load4(rec, stride, idx + k, 0, xf, yf, zf, fl);
+      load4(jg, 0, xf, yf, zf, fl);
       const B dx = xw - xf, dy = yw - yf, dz = zw - zf;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB use = (r2 < rc2) & (fl > zero);
       if (!xsimd::any(use)) continue;  // wall rows deep in the wall see few fluid particles
-      load4(rec, stride, idx + k, 4, vx, vy, vz, pf);
-      load4(rec, stride, idx + k, 8, bx, by, bz, rho);
+      load4(jg, 4, vx, vy, vz, pf);
+      load4(jg, 8, bx, by, bz, rho);
       const B Wwf = xsimd::select(use, ker.W(r2 * rsqrt_nr(floor_r2(r2))), zero);
       const B b_dot_r = bx * dx + by * dy + bz * dz;  // (b_f − a_w)·r_wf, a_w = 0
       sw += Wwf;

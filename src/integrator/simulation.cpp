@@ -181,8 +181,16 @@ void Simulation::schema(scene::Scene& scene) {
   decomp::Params::from_scene(scene);
 }
 
+BodyAcceleration Simulation::body_acceleration() const {
+  BodyAcceleration b;
+  for (const auto& e : effects_) e->add_body_acceleration(b, time_);
+  return b;
+}
+
 physics::StepContext Simulation::context() {
-  return physics::StepContext{store_, *search_, model_, timers_, time_, dt_};
+  physics::StepContext ctx{store_, *search_, model_, timers_, time_, dt_};
+  ctx.body = body_acceleration();
+  return ctx;
 }
 
 double Simulation::DtBounds::min() const {
@@ -256,18 +264,8 @@ void Simulation::compute_forces() {
   auto ctx = context();
   auto& s = store_;
   const Index n = s.n_local();
-  const auto r = s.r(), v = s.v(), a = s.a(), b = s.b();
+  const auto r = s.r(), v = s.v(), a = s.a();
   std::int32_t* kind = s.kind();
-
-  // Body acceleration b_i (gravity, vibration): needed by the wall extrapolation (E28) and E26.
-  {
-    ScopedTimer t(timers_, timers_.id("body_force"));
-    std::fill_n(b.x, n, Real(0));
-    std::fill_n(b.y, n, Real(0));
-    std::fill_n(b.z, n, Real(0));
-    for (auto& e : effects_) e->add_body_acceleration(ctx);
-    search_->refresh_ghosts(s, Field::b);
-  }
   // Pass A: Σ_j W_ij (E10), here unless an effect's pass A computes it in its own walk.
   if (std::none_of(effects_.begin(), effects_.end(), [](const auto& e) { return e->writes_kernel_sum(); })) {
     ScopedTimer t(timers_, timers_.id(kernels::DensitySumStage::name));
@@ -317,19 +315,22 @@ void Simulation::compute_forces() {
   // Pass D: walls and buffer.
   for (auto& e : effects_) e->boundary(ctx);
 
-  // Pass E: momentum (E26) + body force, then surface force.
+  // Pass E: momentum (E26) + body force b_i (E2, E5; ctx.body), then surface force.
   {
     ScopedTimer t(timers_, timers_.id(kernels::MomentumStage::name));
     const auto u = walls_on_ ? s.v_wall() : v;
     kernels::momentum({r.x, r.y, r.z, v.x, v.y, v.z, u.x, u.y, u.z, s.m(), s.rho(), s.p(), kind},
                       {a.x, a.y, a.z}, search_->list(), {model_.kernel, model_.h, model_.mu, model_.alpha, model_.eos.cs, model_.stress, model_.dx},
                       model_.kernels);
+    const BodyAcceleration& body = ctx.body;
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
       if (kind[i] != kFluid) continue;
-      a.x[i] += b.x[i];
-      a.y[i] += b.y[i];
-      a.z[i] += b.z[i];
+      Real bx, by, bz;
+      body.at(true, r.z[i], bx, by, bz);
+      a.x[i] += bx;
+      a.y[i] += by;
+      a.z[i] += bz;
     }
   }
   for (auto& e : effects_) e->add_force(ctx);
@@ -359,7 +360,7 @@ void Simulation::check_state(const char* stage) const {
     if (!lists || i >= list.n_rows) return true;
     int count = 1;  // self
     for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
-      const Index j = list.neighbours[q];
+      const Index j = list.neighbour(q);
       if (j == s.dummy()) continue;
       const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
       count += dx * dx + dy * dy + dz * dz < rc2;
@@ -411,7 +412,7 @@ void Simulation::blow_up(Index i, const std::string& check, const char* stage) c
   if (search_ && search_->stats().builds > 0 && i < search_->list().n_rows) {
     const auto list = search_->list();
     for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
-      const Index j = list.neighbours[q];
+      const Index j = list.neighbour(q);
       if (j == s.dummy()) continue;
       const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
       near.emplace_back(std::sqrt(dx * dx + dy * dy + dz * dz), j);

@@ -120,6 +120,8 @@ class Simulation {
   /// The slabs of the MPI ranks (one slab, no halo with one rank).
   const decomp::Decomposition& decomposition() const { return *decomp_; }
   const std::vector<std::unique_ptr<physics::Effect>>& effects() const { return effects_; }
+  /// b_i (E2, E5) at the current time, as the force pass evaluates it.
+  BodyAcceleration body_acceleration() const;
   StageTimers& timers() { return timers_; }
   /// Multi-line description of the set-up (resolution, c_s, Δt bounds, effects, particles).
   std::string describe() const;

@@ -232,7 +232,7 @@ NeighbourSearch::NeighbourSearch(const Params& params, const Box& box)
     : params_(params), box_(box), scratch_(std::make_unique<Scratch>()) {
   if (!(params_.support > 0) || !(params_.skin >= 0))
     throw std::invalid_argument("neighbour search: support must be > 0 and skin >= 0");
-  if (params_.lane < 1) throw std::invalid_argument("neighbour search: lane must be >= 1");
+  lane_shift_ = lane_shift_of(params_.lane);  // throws unless a power of two
   const double r_l = list_radius();
   for (int a = 0; a < 3; ++a) {
     if (!box_.periodic[a]) continue;
@@ -375,20 +375,24 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   offsets_.resize(static_cast<std::size_t>(n) + 1);
   offsets_[0] = 0;
   auto reallocate = [&](double entries) {
-    UninitAlignedVector<Index>().swap(neighbours_);
-    neighbours_.resize(static_cast<std::size_t>(entries * 1.1) + 1);
+    UninitAlignedVector<std::uint16_t>().swap(delta_);
+    UninitAlignedVector<Index>().swap(base_);
+    const std::size_t e = static_cast<std::size_t>(entries * 1.1) + std::size_t(lane);
+    delta_.resize(e);
+    base_.resize(e / std::size_t(lane) + 1);
   };
-  neighbours_.resize(neighbours_.capacity());
+  delta_.resize(delta_.capacity());
+  base_.resize(base_.capacity());
   if (built_ && built_locals_ > 0) {
     const double expect = double(stats_.padded) / double(built_locals_) * double(n);
-    if (expect > double(neighbours_.size())) reallocate(expect);
+    if (expect > double(delta_.size())) reallocate(expect);
   }
   const Index dummy = store.dummy();
   const std::int64_t* id = store.id();
   const bool by_id = params_.rows_by_id;
   const Index chunks = (n + row_chunk - 1) / row_chunk;
   long long pairs = 0;
-  // Returns the number of entries; they are in the list if it is <= neighbours_.size().
+  // Returns the number of entries; they are in the list if it is <= delta_.size().
   auto walk_rows = [&]() {
     std::size_t used = 0;  // entries of the chunks so far (ordered section only)
     pairs = 0;
@@ -396,34 +400,35 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
     {
       StencilWalk walk(grid, buckets, r, pos, list_radius(), kinds);
       std::vector<std::pair<std::int64_t, Index>> keyed;  // (id, j): ids loaded once per entry
-      std::vector<Index> buf;
+      std::vector<Index> row, base;
+      std::vector<std::uint16_t> delta;
       std::vector<Index> length(static_cast<std::size_t>(row_chunk));
 #pragma omp for schedule(dynamic, 1) ordered
       for (Index c = 0; c < chunks; ++c) {
         const Index i0 = c * row_chunk, i1 = std::min(n, i0 + row_chunk);
-        buf.clear();
+        base.clear();
+        delta.clear();
         for (Index i = i0; i < i1; ++i) {
           const std::span<const Index> found = walk.collect(i, cell[i]);
           pairs += static_cast<long long>(found.size());
-          const std::size_t at = buf.size(), padded = (found.size() + lane - 1) / lane * lane;
-          buf.resize(at + padded, dummy);
-          Index* row = buf.data() + at;
+          row.assign(found.begin(), found.end());
           if (by_id) {  // by (id, index), ties (periodic images of one particle) by index
             keyed.resize(found.size());
             for (std::size_t q = 0; q < found.size(); ++q) keyed[q] = {id[found[q]], found[q]};
             std::sort(keyed.begin(), keyed.end());
             for (std::size_t q = 0; q < found.size(); ++q) row[q] = keyed[q].second;
-          } else if (std::copy(found.begin(), found.end(), row); !std::is_sorted(row, row + found.size())) {
-            std::sort(row, row + found.size());
+          } else if (!std::is_sorted(row.begin(), row.end())) {
+            std::sort(row.begin(), row.end());
           }
-          length[static_cast<std::size_t>(i - i0)] = static_cast<Index>(padded);
+          length[static_cast<std::size_t>(i - i0)] = encode_row(row, lane, dummy, base, delta);
         }
 #pragma omp ordered
         {
-          const std::size_t end = used + buf.size();
-          if (end <= neighbours_.size()) {
+          const std::size_t end = used + delta.size();
+          if (end <= delta_.size()) {
             for (Index i = i0; i < i1; ++i) offsets_[i + 1] = offsets_[i] + length[static_cast<std::size_t>(i - i0)];
-            std::copy(buf.begin(), buf.end(), neighbours_.begin() + static_cast<std::ptrdiff_t>(used));
+            std::copy(delta.begin(), delta.end(), delta_.begin() + static_cast<std::ptrdiff_t>(used));
+            std::copy(base.begin(), base.end(), base_.begin() + static_cast<std::ptrdiff_t>(used / std::size_t(lane)));
           }
           used = end;
         }
@@ -434,7 +439,7 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   const std::size_t entries = walk_rows();
   if (entries > static_cast<std::size_t>(std::numeric_limits<Index>::max()))
     throw std::overflow_error("neighbour list: more entries than the Index type can hold");
-  if (entries > neighbours_.size()) {
+  if (entries > delta_.size()) {
     reallocate(double(entries));
     walk_rows();
     ++stats_.second_walks;
@@ -538,7 +543,7 @@ void NeighbourSearch::refresh_ghosts(ParticleStore& store, Field field) const {
 }
 
 PairListView NeighbourSearch::list() const {
-  return PairListView{built_locals_, offsets_.data(), neighbours_.data(), params_.lane, built_index_};
+  return PairListView{built_locals_, offsets_.data(), base_.data(), delta_.data(), params_.lane, lane_shift_, built_index_};
 }
 
 }  // namespace jetsph::neighbours

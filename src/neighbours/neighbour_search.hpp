@@ -5,9 +5,9 @@
 /// + skin) and every SORT field is permuted; (2) periodic images of particles within support + skin
 /// of a periodic face are appended as ghosts (Kind and every HALO field copied, position shifted);
 /// (3) a full CSR list is built for every local particle over locals and ghosts: each j != i with
-/// r_ij < support + skin, in ascending j (or ascending id with rows_by_id), rows padded with the
-/// dummy particle to a multiple of `lane`; with no_wall_wall_pairs, the rows of wall particles hold
-/// no wall j.
+/// r_ij < support + skin, in ascending j (or ascending id with rows_by_id), encoded in chunks of
+/// `lane` 16-bit entries padded with the dummy particle (core/pair_list.hpp); with
+/// no_wall_wall_pairs, the rows of wall particles hold no wall j.
 /// needs_rebuild() is true when the displacements d_i since the last build, measured from a common
 /// frame shift c, may let a pair close by more than the skin: max_i |d_i − c| > skin/2 (see there).
 /// Between rebuilds update_ghosts() moves ghosts with their sources and copies fields to them.
@@ -33,7 +33,7 @@ struct Box {
 struct Params {
   double support = 0;   // kernel support radius R_c [m]
   double skin = 0;      // Verlet skin [m]; list radius = support + skin
-  Index lane = 1;       // pad rows to a multiple of this (SIMD lane width)
+  Index lane = 1;       // chunk and row padding (SIMD lane width; a power of two)
   bool sort = true;     // reorder particles along the curve at each rebuild
   /// Order each row by particle id (ties by index) instead of by index: every pair sum then runs
   /// in an order that does not depend on the particle order, so any rank layout gives the same
@@ -153,7 +153,11 @@ class NeighbourSearch {
   std::vector<Index> ghost_src_;
   std::vector<std::array<Real, 3>> ghost_shift_;
   AlignedVector<Index> offsets_;
-  UninitAlignedVector<Index> neighbours_;  // capacity = size; pages touched only where written
+  // The encoded list (core/pair_list.hpp): a base per chunk of `lane` entries, a 16-bit delta per
+  // entry; capacity = size, pages touched only where written.
+  UninitAlignedVector<Index> base_;
+  UninitAlignedVector<std::uint16_t> delta_;
+  int lane_shift_ = 0;
   bool built_ = false;
   std::array<double, 3> frame_shift_{0, 0, 0};  // c of needs_rebuild [m], 0 after each build
   struct Scratch;  // rebuild arrays kept between rebuilds (neighbour_search.cpp)

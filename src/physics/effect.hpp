@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/body_acceleration.hpp"
 #include "core/timers.hpp"
 #include "kernels/density/continuity.hpp"
 #include "neighbours/neighbour_search.hpp"
@@ -32,6 +33,8 @@ struct StepContext {
   StageTimers& timers;
   double time;  // physical time of the state being evaluated [s]
   double dt;    // current step [s]
+  /// b_i at `time` (E2, E5), from every effect's add_body_acceleration.
+  BodyAcceleration body{};
   /// The continuity density's rate dρ/dt of this force pass ([fluid] density = "continuity"; null
   /// otherwise). It reads r, v, m, ρ and kind, which no before_density hook changes, so an effect
   /// whose first pair pass walks the same list may compute it there (the free surface's pass A
@@ -69,8 +72,8 @@ class Effect {
 
   /// Once, after the initial particles exist (prescribed velocities, streamlines).
   virtual void initialise(StepContext&) {}
-  /// Adds the body acceleration to b of the particles it acts on (§1 E2, E5).
-  virtual void add_body_acceleration(StepContext&) {}
+  /// Adds its part of the body acceleration at time t (§1 E2, E5) to b.
+  virtual void add_body_acceleration(BodyAcceleration& /*b*/, double /*t*/) const {}
   /// Step 1 of §8, after the drift: prescribed motion and kind changes (buffer -> fluid).
   virtual void after_drift(StepContext&, MassBudget&) {}
   /// At a neighbour-list rebuild, before sorting: clear keep[i] of local particles to delete

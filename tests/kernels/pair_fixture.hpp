@@ -40,34 +40,41 @@ struct LatticeBody {
   }
 };
 
-/// Full CSR list: row i holds every j != i (j < n) with r_ij < radius, ascending j, then the
-/// dummy index n up to a multiple of `lane`.
+/// Full list: row i holds every j != i (j < n) with r_ij < radius, ascending j, encoded as the
+/// neighbour search encodes it (core/pair_list.hpp: chunks of `lane`, padded with the dummy index n).
+/// `offsets` and `neighbours` are the entries as the view decodes them, for tests that read rows.
 struct BruteList {
-  std::vector<Index> offsets, neighbours;
-  Index n_rows = 0, lane = 1;
-  PairListView view() const { return {n_rows, offsets.data(), neighbours.data(), lane, n_rows + 1}; }
+  Index n_rows = 0;
+  std::vector<Index> offsets{0}, neighbours;
+  PairListBuffer enc;
+  BruteList() = default;
+  BruteList(Index lane, Index n_index) {
+    enc.lane = lane;
+    enc.n_index = n_index;
+  }
+  void add_row(std::span<const Index> js) {
+    enc.add_row(js);
+    ++n_rows;
+    const PairListView v = enc.view();
+    for (Index k = offsets.back(); k < enc.offsets.back(); ++k) neighbours.push_back(v.neighbour(k));
+    offsets.push_back(enc.offsets.back());
+  }
+  PairListView view() const { return enc.view(); }
 };
 
 inline BruteList brute_force_list(const LatticeBody& b, double radius, Index lane = 1) {
-  BruteList l;
-  l.n_rows = b.n;
-  l.lane = lane;
-  l.offsets.reserve(std::size_t(b.n) + 1);
-  l.offsets.push_back(0);
+  BruteList l(lane, b.n + 1);
   const double r2max = radius * radius;
+  std::vector<Index> row;
   for (Index i = 0; i < b.n; ++i) {
-    Index count = 0;
+    row.clear();
     for (Index j = 0; j < b.n; ++j) {
       if (j == i) continue;
       const double dx = double(b.x[i]) - b.x[j], dy = double(b.y[i]) - b.y[j],
                    dz = double(b.z[i]) - b.z[j];
-      if (dx * dx + dy * dy + dz * dz < r2max) {
-        l.neighbours.push_back(j);
-        ++count;
-      }
+      if (dx * dx + dy * dy + dz * dz < r2max) row.push_back(j);
     }
-    for (; count % lane != 0; ++count) l.neighbours.push_back(b.n);  // padding: the dummy
-    l.offsets.push_back(static_cast<Index>(l.neighbours.size()));
+    l.add_row(row);
   }
   return l;
 }

@@ -51,15 +51,15 @@ PeriodicBody periodic_images(const std::vector<double>& x, const std::vector<dou
       }
   b.finish();
   PeriodicBody out{b, {}};
-  auto& l = out.list;
-  l.n_rows = n;
-  l.offsets.push_back(0);
+  out.list = test::BruteList(1, b.n + 1);
+  std::vector<Index> row;
   for (Index i = 0; i < n; ++i) {
+    row.clear();
     for (Index j = 0; j < b.n; ++j) {
       const double dx = double(b.x[i]) - b.x[j], dy = double(b.y[i]) - b.y[j], dz = double(b.z[i]) - b.z[j];
-      if (j != i && dx * dx + dy * dy + dz * dz < 3.4 * 3.4) l.neighbours.push_back(j);
+      if (j != i && dx * dx + dy * dy + dz * dz < 3.4 * 3.4) row.push_back(j);
     }
-    l.offsets.push_back(Index(l.neighbours.size()));
+    out.list.add_row(row);
   }
   return out;
 }
@@ -119,7 +119,7 @@ TEST(Shifting, BreaksClosePairAndRegularisesPerturbedPeriodicLattice) {
     std::vector<Real> ux(na, 0), uy(na, 0), uz(na, 0);
     kernels::shifting_velocity_ref({pb.body.x.data(), pb.body.y.data(), pb.body.z.data(), pb.body.m.data(),
                                     pb.body.kind.data()},
-                                   {ux.data(), uy.data(), uz.data()}, {pb.list.n_rows, pb.list.offsets.data(), pb.list.neighbours.data(), 1, pb.body.n + 1}, params(pb.body));
+                                   {ux.data(), uy.data(), uz.data()}, pb.list.view(), params(pb.body));
     for (std::size_t i = 0; i < x.size(); ++i) {
       double d[3] = {dt * ux[i], dt * uy[i], dt * uz[i]};
       const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);

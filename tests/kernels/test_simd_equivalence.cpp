@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
@@ -43,7 +44,7 @@ constexpr double skin = 0.4;  // list radius 3h + skin (h = 1): the stages must 
 /// The mixed edge-case body of the file comment, with per-particle fields for every stage.
 struct Body {
   test::LatticeBody b;
-  std::vector<Real> vx, vy, vz, ux, uy, uz, rho, p, bx, by, bz;
+  std::vector<Real> vx, vy, vz, ux, uy, uz, rho, p;
   std::vector<Index> cluster_centre;  // rows with 0, 1, W−1, W+1 neighbours (W = simd_lane)
 };
 
@@ -98,7 +99,6 @@ Body mixed_body() {
   fill(o.vx, -1, 1), fill(o.vy, -1, 1), fill(o.vz, -1, 1);
   fill(o.ux, -1, 1), fill(o.uy, -1, 1), fill(o.uz, -1, 1);
   fill(o.rho, 980, 1020), fill(o.p, -2e3, 5e3);
-  fill(o.bx, -1, 1), fill(o.by, -1, 1), fill(o.bz, -20, 0);
   for (Index i = 0; i < b.n; ++i)  // u = v except on walls (E30 mirrored velocity)
     if (b.kind[i] != static_cast<std::int32_t>(Kind::wall)) o.ux[i] = o.vx[i], o.uy[i] = o.vy[i], o.uz[i] = o.vz[i];
   // The dummy as a ParticleStore writes it: zero fields, unit density.
@@ -245,6 +245,68 @@ TEST_P(SimdEquivalence, MomentumCoincidentPairAtJetScale) {
   expect_close(az, gz, b.n, "az");
 }
 
+// Indices beyond the 16-bit reach of one chunk (core/pair_list.hpp): a jittered 6×6×6 block whose
+// particles are dealt alternately to indices 0 … 107 and 70 108 … 70 215, with 70 000 isolated
+// particles between them. Rows then mix j < 65 535 and j > 65 535, so chunks are cut early and
+// padded with the window's pad slot, and records sit at slot_of(j) with a pad slot at 65 535.
+TEST_P(SimdEquivalence, IndicesBeyondOneChunkReach) {
+  test::LatticeBody b;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  std::vector<std::array<double, 3>> block;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      for (int k = 0; k < 6; ++k) block.push_back({i + u(rng), j + u(rng), k + u(rng)});
+  const Index half = Index(block.size() / 2), fill = 70000;
+  for (Index q = 0; q < half; ++q) b.add(block[2 * q][0], block[2 * q][1], block[2 * q][2]);
+  for (Index q = 0; q < fill; ++q) b.add(1000.0 + 10 * (q % 100), 10.0 * (q / 100 % 100), 1000.0 + 10 * (q / 10000));
+  for (Index q = 0; q < half; ++q) b.add(block[2 * q + 1][0], block[2 * q + 1][1], block[2 * q + 1][2]);
+  b.finish();
+  auto block_index = [&](Index q) { return q % 2 == 0 ? q / 2 : half + fill + q / 2; };
+  test::BruteList l(kernels::simd_lane, b.n + 1);
+  std::vector<Index> row;
+  for (Index i = 0; i < b.n; ++i) {
+    row.clear();
+    if (i < half || i >= half + fill)
+      for (Index q = 0; q < Index(block.size()); ++q) {
+        const Index j = block_index(q);
+        const double dx = double(b.x[i]) - b.x[j], dy = double(b.y[i]) - b.y[j], dz = double(b.z[i]) - b.z[j];
+        if (j != i && dx * dx + dy * dy + dz * dz < 3.3 * 3.3) row.push_back(j);
+      }
+    std::sort(row.begin(), row.end());
+    l.add_row(row);
+  }
+  const PairListView v = l.view();
+  ASSERT_GT(v.slot_count(), b.n + 1);  // a pad slot inside the records
+  Index cut = 0;  // chunks padded before the end of their row
+  for (Index i = 0; i < b.n; ++i)
+    for (Index k = v.offsets[i]; k + 1 < v.offsets[i + 1]; ++k) cut += v.neighbour(k) == b.n && v.neighbour(k + 1) != b.n;
+  ASSERT_GT(cut, 0);
+  const std::size_t n = b.x.size();
+  std::vector<Real> vel(3 * n), rho(n, Real(1000)), p(n), ra(n), ga(n), rx(n), ry(n), rz(n), gx(n), gy(n), gz(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    vel[i] = Real(u(rng)), vel[n + i] = Real(u(rng)), vel[2 * n + i] = Real(u(rng));
+    rho[i] = Real(1000 * (1 + 0.01 * u(rng))), p[i] = Real(100 * u(rng));
+  }
+  rho[n - 1] = 1, p[n - 1] = 0;  // the padding dummy
+  const Real *vx = vel.data(), *vy = vx + n, *vz = vy + n;
+  const kernels::DensitySumStage::In din{b.x.data(), b.y.data(), b.z.data(), b.kind.data()};
+  kernels::density_sum_ref(din, {ra.data()}, v, {kernels::KernelKind::cubic_spike, b.h});
+  kernels::density_sum_simd(din, {ga.data()}, v, {kernels::KernelKind::cubic_spike, b.h}, GetParam());
+  expect_close(ra, ga, b.n, "rho");
+  const kernels::MomentumStage::In in{b.x.data(), b.y.data(), b.z.data(), vx, vy, vz, vx, vy, vz,
+                                      b.m.data(), rho.data(), p.data(), b.kind.data()};
+  const kernels::MomentumStage::Params prm{kernels::KernelKind::cubic_spike, b.h, 1e-3, 0.0, 55.0, 0.0, b.dx};
+  kernels::momentum_ref(in, {rx.data(), ry.data(), rz.data()}, v, prm);
+  kernels::momentum_simd(in, {gx.data(), gy.data(), gz.data()}, v, prm, GetParam());
+  expect_close(rx, gx, b.n, "ax");
+  expect_close(ry, gy, b.n, "ay");
+  expect_close(rz, gz, b.n, "az");
+  double largest = 0;
+  for (Index q = 0; q < half; ++q) largest = std::max(largest, std::abs(double(rx[std::size_t(half + fill + q)])));
+  EXPECT_GT(largest, 0);  // rows above the pad slot have forces
+}
+
 TEST_P(SimdEquivalence, WallExtrapolation) {
   const auto& o = body();
   const auto& b = o.b;
@@ -255,13 +317,14 @@ TEST_P(SimdEquivalence, WallExtrapolation) {
     std::vector<std::int32_t> nr(n, -1), ng(n, -1);
     auto in = [&](std::vector<Real>& p) {
       return kernels::WallExtrapolationStage::In{b.x.data(), b.y.data(), b.z.data(), o.vx.data(), o.vy.data(),
-                                                 o.vz.data(), o.bx.data(), o.by.data(), o.bz.data(), o.rho.data(),
-                                                 p.data(), b.kind.data()};
+                                                 o.vz.data(), o.rho.data(), p.data(), b.kind.data()};
     };
+    // Gravity with a horizontal part, and a vibration-like term on the upper half of the body.
+    const BodyAcceleration body{{0.7, -0.4, -9.81}, 0.5, 13.0};
     kernels::wall_extrapolation_ref(in(pr), {pr.data(), vr.data(), vr.data() + n, vr.data() + 2 * n, nr.data()},
-                                    list().view(), {kernel, b.h});
+                                    list().view(), {kernel, b.h, body});
     kernels::wall_extrapolation_simd(in(pg), {pg.data(), vg.data(), vg.data() + n, vg.data() + 2 * n, ng.data()},
-                                     list().view(), {kernel, b.h}, GetParam());
+                                     list().view(), {kernel, b.h, body}, GetParam());
     expect_close(pr, pg, b.n, "p_w");
     for (int c = 0; c < 3; ++c) {
       std::vector<Real> a(vr.begin() + c * n, vr.begin() + (c + 1) * n), g(vg.begin() + c * n, vg.begin() + (c + 1) * n);

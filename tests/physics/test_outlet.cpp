@@ -21,10 +21,13 @@ struct Counts {
 Counts count(integrator::Simulation& sim) {
   Counts c;
   auto& st = sim.store();
-  const auto r = st.r(), a = st.a(), b = st.b();
+  const auto r = st.r(), a = st.a();
+  const BodyAcceleration body = sim.body_acceleration();
   for (Index i = 0; i < st.n_local(); ++i) {
     if (st.kind()[i] != static_cast<std::int32_t>(Kind::fluid)) continue;
-    const bool same = a.x[i] == b.x[i] && a.y[i] == b.y[i] && a.z[i] == b.z[i];
+    Real bx, by, bz;
+    body.at(true, r.z[i], bx, by, bz);
+    const bool same = a.x[i] == bx && a.y[i] == by && a.z[i] == bz;
     if (r.z[i] < z_min + layer) {
       ++c.in_layer;
       c.ballistic += same;

@@ -68,11 +68,13 @@ hi = [6.0e-3, 6.0e-3, 8.0e-3]
   auto& s = sim.store();
   const double b_expected = -A0 * w * w * std::sin(phase);  // along e_f = −e_z
   int n_in = 0, n_out = 0, n_wall = 0;
+  const BodyAcceleration body = sim.body_acceleration();
   for (Index i = 0; i < s.n_local(); ++i) {
     const auto k = static_cast<Kind>(s.kind()[i]);
-    const double bz = s.b().z[i];
-    ASSERT_EQ(s.b().x[i], 0);
-    ASSERT_EQ(s.b().y[i], 0);
+    Real bx, by, bz;
+    body.at(k == Kind::fluid, s.r().z[i], bx, by, bz);
+    ASSERT_EQ(bx, 0);
+    ASSERT_EQ(by, 0);
     if (k == Kind::wall) {
       ASSERT_EQ(bz, 0) << "walls are fixed";
       ++n_wall;

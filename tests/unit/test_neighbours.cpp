@@ -128,13 +128,13 @@ void expect_list_matches(ParticleStore& st, const NeighbourSearch& ns,
     ASSERT_EQ((end - begin) % list.lane, 0) << "row " << i;
     std::vector<Neighbour> got;
     Index k = begin;
-    for (; k < end && list.neighbours[k] != st.dummy(); ++k) {
-      const Index j = list.neighbours[k];
+    for (; k < end && list.neighbour(k) != st.dummy(); ++k) {
+      const Index j = list.neighbour(k);
       ASSERT_GE(j, 0);
       ASSERT_LT(j, st.size());
       ASSERT_NE(j, i);
       if (k > begin) {
-        ASSERT_LT(list.neighbours[k - 1], j) << "row " << i << " not ascending";
+        ASSERT_LT(list.neighbour(k - 1), j) << "row " << i << " not ascending";
       }
       std::array<int, 3> image{0, 0, 0};
       if (j >= st.n_local()) {
@@ -146,7 +146,7 @@ void expect_list_matches(ParticleStore& st, const NeighbourSearch& ns,
       got.emplace_back(st.id()[j], image[0], image[1], image[2]);
     }
     const Index real_end = k;
-    for (; k < end; ++k) ASSERT_EQ(list.neighbours[k], st.dummy()) << "padding of row " << i;
+    for (; k < end; ++k) ASSERT_EQ(list.neighbour(k), st.dummy()) << "padding of row " << i;
     ASSERT_LT(end - real_end, list.lane) << "more padding than needed in row " << i;
     pairs += real_end - begin;
     std::sort(got.begin(), got.end());
@@ -222,6 +222,54 @@ Params params_for(double support, double skin, Index lane = 1, bool sort = true)
 }
 
 }  // namespace
+
+// core/pair_list.hpp: rows of indices far apart, in any order, decode to themselves followed
+// (per chunk) by padding that decodes to the dummy; every chunk is one base and 16-bit deltas.
+TEST(PairListEncoding, RoundTripAcrossSlotWindows) {
+  std::mt19937 rng(11);
+  const Index dummy = 300000;
+  EXPECT_EQ(slot_of(65534), 65534);
+  EXPECT_EQ(slot_of(65535), 65536);  // slot 65 535 is the first window's pad slot
+  EXPECT_TRUE(is_pad_slot(65535));
+  for (Index lane : {1, 8, 16}) {
+    PairListBuffer l;
+    l.lane = lane;
+    l.n_index = dummy + 1;
+    std::vector<std::vector<Index>> rows;
+    for (int r = 0; r < 200; ++r) {
+      std::vector<Index> row;
+      const int len = int(rng() % 40);
+      const Index centre = Index(rng() % Index(dummy));
+      for (int q = 0; q < len; ++q) {  // mostly near the centre, some anywhere
+        const Index j = rng() % 4 == 0 ? Index(rng() % Index(dummy))
+                                       : std::clamp(centre + Index(rng() % 2001) - 1000, Index(0), dummy - 1);
+        row.push_back(j);
+      }
+      if (r % 2 == 0) std::sort(row.begin(), row.end());
+      l.add_row(row);
+      rows.push_back(row);
+    }
+    const PairListView v = l.view();
+    ASSERT_EQ(v.n_rows, 200);
+    for (Index i = 0; i < v.n_rows; ++i) {
+      ASSERT_EQ((v.offsets[i + 1] - v.offsets[i]) % lane, 0);
+      std::vector<Index> got;
+      for (Index k = v.offsets[i]; k < v.offsets[i + 1]; ++k) {
+        const Index j = v.neighbour(k);
+        ASSERT_LT(v.slot(k), v.slot_count());
+        if (j != dummy) got.push_back(j);
+        else EXPECT_TRUE(is_pad_slot(v.slot(k)) || v.slot(k) == slot_of(dummy));
+      }
+      ASSERT_EQ(got, rows[std::size_t(i)]) << "lane " << lane << " row " << i;
+      if (lane > 1 && i % 2 == 0 && !rows[std::size_t(i)].empty() &&
+          slot_of(rows[std::size_t(i)].back()) - slot_of(rows[std::size_t(i)].front()) <= max_delta) {
+        const Index len = Index(rows[std::size_t(i)].size());
+        EXPECT_EQ(v.offsets[i + 1] - v.offsets[i], (len + lane - 1) / lane * lane) << "a sorted row within reach is cut";
+      }
+    }
+  }
+  EXPECT_THROW(lane_shift_of(6), std::invalid_argument);
+}
 
 TEST(NeighbourMorton, KnownKeys) {
   EXPECT_EQ(NeighbourSearch::morton_key(0, 0, 0), 0u);
@@ -385,7 +433,7 @@ TEST(NeighbourSearch, WallRowsWithoutWallNeighbours) {
     ASSERT_EQ(st_full.id()[i], st_cut.id()[i]);
     std::vector<Index> want, got;
     for (Index k = a.offsets[i]; k < a.offsets[i + 1]; ++k) {
-      const Index j = a.neighbours[k];
+      const Index j = a.neighbour(k);
       if (j == st_full.dummy()) continue;
       if (st_full.kind()[i] == wall && st_full.kind()[j] == wall) {
         ++dropped;
@@ -394,7 +442,7 @@ TEST(NeighbourSearch, WallRowsWithoutWallNeighbours) {
       want.push_back(j);
     }
     for (Index k = b.offsets[i]; k < b.offsets[i + 1]; ++k)
-      if (b.neighbours[k] != st_cut.dummy()) got.push_back(b.neighbours[k]);
+      if (b.neighbour(k) != st_cut.dummy()) got.push_back(b.neighbour(k));
     ASSERT_EQ(got, want) << "row " << i << " kind " << st_full.kind()[i];
     ASSERT_EQ((b.offsets[i + 1] - b.offsets[i]) % b.lane, 0);
   }
@@ -463,9 +511,9 @@ TEST(NeighbourSearch, SkinCriterionKeepsEveryPairInShearFlow) {
       for (Index j = 0; j < st.n_local(); ++j) {
         const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
         if (j == i || dx * dx + dy * dy + dz * dz >= support * support) continue;
-        const Index* b = l.neighbours + l.offsets[i];
-        const Index* e = l.neighbours + l.offsets[i + 1];
-        ASSERT_NE(std::find(b, e, j), e) << "step " << step << ": pair " << i << "-" << j << " missing";
+        bool listed = false;
+        for (Index k = l.offsets[i]; k < l.offsets[i + 1] && !listed; ++k) listed = l.neighbour(k) == j;
+        ASSERT_TRUE(listed) << "step " << step << ": pair " << i << "-" << j << " missing";
         ++checks;
       }
     for (Index i = 0; i < st.n_local(); ++i) {

@@ -19,19 +19,8 @@ double Gravity::max_body_acceleration() const {
   return std::sqrt(p_.g[0] * p_.g[0] + p_.g[1] * p_.g[1] + p_.g[2] * p_.g[2]);
 }
 
-void Gravity::add_body_acceleration(StepContext& ctx) {
-  auto& s = ctx.store;
-  const auto b = s.b();
-  const auto* kind = s.kind();
-  const Index n = s.n_local();
-  const Real gx = Real(p_.g[0]), gy = Real(p_.g[1]), gz = Real(p_.g[2]);
-#pragma omp parallel for schedule(static)
-  for (Index i = 0; i < n; ++i) {
-    if (kind[i] != static_cast<std::int32_t>(Kind::fluid)) continue;
-    b.x[i] += gx;
-    b.y[i] += gy;
-    b.z[i] += gz;
-  }
+void Gravity::add_body_acceleration(BodyAcceleration& b, double) const {
+  for (int a = 0; a < 3; ++a) b.g[a] += p_.g[a];
 }
 
 }  // namespace jetsph::physics

@@ -17,7 +17,7 @@ class Gravity final : public Effect {
 
   std::string_view name() const override { return "gravity"; }
   double max_body_acceleration() const override;
-  void add_body_acceleration(StepContext& ctx) override;
+  void add_body_acceleration(BodyAcceleration& b, double t) const override;
   const Params& params() const { return p_; }
 
  private:

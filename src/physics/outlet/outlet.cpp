@@ -52,13 +52,13 @@ void Outlet::add_force(StepContext& ctx) {
   if (!(p_.layer > 0)) return;
   auto& s = ctx.store;
   const Index n = s.n_local();
-  const auto r = s.r(), a = s.a(), b = s.b();
+  const auto r = s.r(), a = s.a();
   const std::int32_t* kind = s.kind();
   const Real top = Real(p_.z_min + p_.layer);
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     if (kind[i] != static_cast<std::int32_t>(Kind::fluid) || !(r.z[i] < top)) continue;
-    a.x[i] = b.x[i], a.y[i] = b.y[i], a.z[i] = b.z[i];
+    ctx.body.at(true, r.z[i], a.x[i], a.y[i], a.z[i]);
   }
 }
 

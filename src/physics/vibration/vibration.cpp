@@ -2,6 +2,8 @@
 #include "physics/vibration/vibration.hpp"
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <numbers>
 
 #include "scene/scene.hpp"
@@ -33,17 +35,11 @@ double Vibration::max_body_acceleration() const {
   return p_.amplitude * w * w;
 }
 
-void Vibration::add_body_acceleration(StepContext& ctx) {
-  auto& s = ctx.store;
-  const Index n = s.n_local();
-  const std::int32_t* kind = s.kind();
-  const Real* z = s.r().z;
-  Real* bz = s.b().z;
-  const Real az = Real(-acceleration(ctx.time));  // along e_f = −e_z
-  const Real z0 = Real(p_.region_z_min);
-#pragma omp parallel for schedule(static)
-  for (Index i = 0; i < n; ++i)
-    if (kind[i] == static_cast<std::int32_t>(Kind::fluid) && z[i] >= z0) bz[i] += az;
+void Vibration::add_body_acceleration(BodyAcceleration& b, double t) const {
+  if (b.a_z != 0 || b.z_min != std::numeric_limits<double>::infinity())
+    throw std::logic_error("vibration: a second region body acceleration (BodyAcceleration holds one)");
+  b.z_min = p_.region_z_min;
+  b.a_z = -acceleration(t);  // along e_f = −e_z
 }
 
 }  // namespace jetsph::physics

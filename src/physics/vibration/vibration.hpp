@@ -20,7 +20,7 @@ class Vibration final : public Effect {
 
   std::string_view name() const override { return "vibration"; }
   double max_body_acceleration() const override;
-  void add_body_acceleration(StepContext& ctx) override;
+  void add_body_acceleration(BodyAcceleration& b, double t) const override;
   /// a_v(t) of E5 [m s^-2].
   double acceleration(double t) const;
   const Params& params() const { return p_; }

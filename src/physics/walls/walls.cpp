@@ -19,15 +19,14 @@ std::unique_ptr<Effect> Walls::from_scene(scene::Scene& scene, const Model&) {
 
 void Walls::boundary(StepContext& ctx) {
   auto& s = ctx.store;
-  const auto r = s.r(), v = s.v(), b = s.b(), vw = s.v_wall();
+  const auto r = s.r(), v = s.v(), vw = s.v_wall();
   Real* rho = s.rho();
   Real* p = s.p();
   const std::int32_t* kind = s.kind();
   {
     ScopedTimer timer(ctx.timers, ctx.timers.id(kernels::WallExtrapolationStage::name));
-    kernels::wall_extrapolation({r.x, r.y, r.z, v.x, v.y, v.z, b.x, b.y, b.z, rho, p, kind},
-                                {p, vw.x, vw.y, vw.z, nullptr}, ctx.search.list(), {ctx.model.kernel, ctx.model.h},
-                                ctx.model.kernels);
+    kernels::wall_extrapolation({r.x, r.y, r.z, v.x, v.y, v.z, rho, p, kind}, {p, vw.x, vw.y, vw.z, nullptr},
+                                ctx.search.list(), {ctx.model.kernel, ctx.model.h, ctx.body}, ctx.model.kernels);
   }
   const TaitEos& eos = ctx.model.eos;
   const double p_min = -0.999 * eos.B();  // E29 clamp
