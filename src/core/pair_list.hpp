@@ -10,10 +10,13 @@
 /// holds a slot that decodes to the dummy, so padding is a delta in any chunk, and the SIMD loops
 /// read every chunk the same way (a record address is rec + slot·stride, as it was rec + j·stride
 /// with 32-bit indices; perf/README.md "16-bit list entries"). A row is cut into chunks in its
-/// order; a chunk whose slots would span more than 65 535 is closed early and padded. Below 65 535
-/// particles slot = index and no chunk is ever cut early. 2.5 bytes per entry with lane 8 (double,
+/// order; a row whose slots span at most 65 535 (nearly all: neighbours are close in the
+/// space-filling-curve order) has one base for all its chunks, else a chunk whose slots would span
+/// more than 65 535 is closed early and padded. Below 65 535 particles slot = index and no chunk is
+/// ever cut early. 2.5 bytes per entry with lane 8 (double,
 /// AVX-512), 2.25 with lane 16 (float), instead of 4.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
@@ -63,27 +66,66 @@ inline int lane_shift_of(Index lane) {
 
 /// Appends row `js` (particle indices, in row order) as chunks of `lane` entries to `base` (one per
 /// chunk) and `delta` (lane per chunk); `dummy` is the dummy particle's index. Returns the entries
-/// appended (a multiple of lane).
+/// appended (a multiple of lane). `ascending`: the caller knows js is sorted (saves a min/max scan).
 inline Index encode_row(std::span<const Index> js, Index lane, Index dummy, std::vector<Index>& base,
-                        std::vector<std::uint16_t>& delta) {
+                        std::vector<std::uint16_t>& delta, bool ascending = false) {
+  const std::size_t n = js.size(), L = std::size_t(lane);
+  if (n == 0) return 0;
+  const Index* j = js.data();
   const Index dummy_slot = slot_of(dummy);
-  const std::size_t n = js.size();
+  auto pad_for = [&](Index lo) { return dummy_slot - lo <= max_delta ? dummy_slot : (lo | max_delta); };
+  Index jmin = j[0], jmax = j[n - 1];
+  if (!ascending)
+    for (std::size_t q = 0; q < n; ++q) jmin = j[q] < jmin ? j[q] : jmin, jmax = j[q] > jmax ? j[q] : jmax;
+  const Index lo = slot_of(jmin);
+  if (slot_of(jmax) - lo <= max_delta) {  // the usual row: every chunk takes the row's lowest slot as base
+    const std::size_t padded = (n + L - 1) / L * L, d0 = delta.size();
+    base.resize(base.size() + padded / L, lo);
+    delta.resize(d0 + padded);
+    std::uint16_t* d = delta.data() + d0;
+    // slot_of(j) − lo without a division: the row's indices cross at most one window boundary
+    // (a pad slot), the first multiple of 65 535 above jmin.
+    const Index cross = (jmin / (slot_window - 1) + 1) * (slot_window - 1);
+    for (std::size_t q = 0; q < n; ++q) d[q] = std::uint16_t(j[q] - jmin + Index(j[q] >= cross));
+    const auto p = std::uint16_t(pad_for(lo) - lo);
+    for (std::size_t q = n; q < padded; ++q) d[q] = p;
+    return Index(padded);
+  }
+  // Slots farther apart than one delta reaches: the longest runs (at most `lane` entries) whose
+  // slots span <= max_delta, each a chunk based at its lowest slot.
   Index entries = 0;
   std::size_t q = 0;
-  while (q < n) {
-    // Longest run from q of at most `lane` entries whose slots span <= max_delta.
-    Index lo = slot_of(js[q]), hi = lo;
-    std::size_t e = q + 1;
-    for (; e < n && e - q < std::size_t(lane); ++e) {
-      const Index s = slot_of(js[e]);
-      const Index nlo = s < lo ? s : lo, nhi = s > hi ? s : hi;
-      if (nhi - nlo > max_delta) break;
-      lo = nlo, hi = nhi;
+  if (ascending) {  // a run's lowest slot is its first: compare indices, no division per entry
+    while (q < n) {
+      const Index lo_q = slot_of(j[q]);
+      const Index top = is_pad_slot(lo_q + max_delta) ? lo_q + max_delta - 1 : lo_q + max_delta;
+      const Index j_top = top - top / slot_window;  // the largest index whose slot is <= lo_q + max_delta
+      const Index cross = (j[q] / (slot_window - 1) + 1) * (slot_window - 1);
+      std::size_t e = q + 1;
+      const std::size_t e_max = n < q + L ? n : q + L;
+      while (e < e_max && j[e] <= j_top) ++e;
+      base.push_back(lo_q);
+      for (std::size_t k = q; k < e; ++k) delta.push_back(std::uint16_t(j[k] - j[q] + Index(j[k] >= cross)));
+      const auto p = std::uint16_t(pad_for(lo_q) - lo_q);
+      for (std::size_t k = e - q; k < L; ++k) delta.push_back(p);
+      entries += lane;
+      q = e;
     }
-    const Index pad = dummy_slot - lo <= max_delta ? dummy_slot : (lo | max_delta);  // window's pad slot
-    base.push_back(lo);
-    for (std::size_t k = q; k < e; ++k) delta.push_back(std::uint16_t(slot_of(js[k]) - lo));
-    for (std::size_t k = e - q; k < std::size_t(lane); ++k) delta.push_back(std::uint16_t(pad - lo));
+    return entries;
+  }
+  while (q < n) {
+    Index clo = slot_of(j[q]), chi = clo;
+    std::size_t e = q + 1;
+    for (; e < n && e - q < L; ++e) {
+      const Index sl = slot_of(j[e]);
+      const Index nlo = sl < clo ? sl : clo, nhi = sl > chi ? sl : chi;
+      if (nhi - nlo > max_delta) break;
+      clo = nlo, chi = nhi;
+    }
+    base.push_back(clo);
+    for (std::size_t k = q; k < e; ++k) delta.push_back(std::uint16_t(slot_of(j[k]) - clo));
+    const auto p = std::uint16_t(pad_for(clo) - clo);
+    for (std::size_t k = e - q; k < L; ++k) delta.push_back(p);
     entries += lane;
     q = e;
   }
@@ -97,7 +139,8 @@ struct PairListBuffer {
   std::vector<std::uint16_t> delta;
   Index lane = 1, n_index = 0;
   void add_row(std::span<const Index> js) {
-    offsets.push_back(offsets.back() + encode_row(js, lane, n_index - 1, base, delta));
+    const bool ascending = std::is_sorted(js.begin(), js.end());
+    offsets.push_back(offsets.back() + encode_row(js, lane, n_index - 1, base, delta, ascending));
   }
   PairListView view() const {
     return {Index(offsets.size()) - 1, offsets.data(), base.data(), delta.data(), lane, lane_shift_of(lane), n_index};

@@ -411,16 +411,20 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
         for (Index i = i0; i < i1; ++i) {
           const std::span<const Index> found = walk.collect(i, cell[i]);
           pairs += static_cast<long long>(found.size());
-          row.assign(found.begin(), found.end());
+          std::span<const Index> sorted = found;  // the walk usually gives ascending j
           if (by_id) {  // by (id, index), ties (periodic images of one particle) by index
             keyed.resize(found.size());
             for (std::size_t q = 0; q < found.size(); ++q) keyed[q] = {id[found[q]], found[q]};
             std::sort(keyed.begin(), keyed.end());
+            row.resize(found.size());
             for (std::size_t q = 0; q < found.size(); ++q) row[q] = keyed[q].second;
-          } else if (!std::is_sorted(row.begin(), row.end())) {
+            sorted = row;
+          } else if (!std::is_sorted(found.begin(), found.end())) {
+            row.assign(found.begin(), found.end());
             std::sort(row.begin(), row.end());
+            sorted = row;
           }
-          length[static_cast<std::size_t>(i - i0)] = encode_row(row, lane, dummy, base, delta);
+          length[static_cast<std::size_t>(i - i0)] = encode_row(sorted, lane, dummy, base, delta, !by_id);
         }
 #pragma omp ordered
         {
