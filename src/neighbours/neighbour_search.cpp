@@ -309,10 +309,10 @@ void NeighbourSearch::sort_locals(ParticleStore& store, const CellGrid& grid) {
   std::sort(occupied.begin(), occupied.end());
   std::vector<Index> order;
   order.reserve(static_cast<std::size_t>(n));
-  keys_.resize(static_cast<std::size_t>(n));
+  keys_.clear();
   for (const auto& [key, c] : occupied)
     for (Index k = buckets.start[c]; k < buckets.start[c + 1]; ++k) {
-      keys_[order.size()] = key;
+      if (params_.keep_keys) keys_.push_back(key);
       order.push_back(buckets.items[k]);
     }
   store.permute(order);

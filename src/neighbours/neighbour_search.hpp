@@ -44,6 +44,8 @@ struct Params {
   /// rebuilds (and so do buffer rows, whose particle may become fluid). Saves the wall–wall
   /// entries, about a third of the list when walls are half the particles.
   bool no_wall_wall_pairs = false;
+  /// Keep the Morton keys of the last sort (keys(); 8 B per particle, for tests).
+  bool keep_keys = false;
 };
 
 struct Timings {             // wall-clock seconds of the parts of the last rebuild()
@@ -119,7 +121,7 @@ class NeighbourSearch {
   const Stats& stats() const { return stats_; }
   const Timings& timings() const { return timings_; }
   /// Morton key of each local particle's cell at the last build, in the store's order
-  /// (non-decreasing); empty when params().sort is off.
+  /// (non-decreasing); empty unless params().keep_keys (and sort) are on.
   const std::vector<std::uint64_t>& keys() const { return keys_; }
   /// For periodic image g (index n_local + n_remote() + k), the shift from its source: r_g = r_src + shift [m].
   const std::vector<std::array<Real, 3>>& ghost_shift() const { return ghost_shift_; }

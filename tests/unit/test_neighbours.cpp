@@ -218,6 +218,7 @@ Params params_for(double support, double skin, Index lane = 1, bool sort = true)
   p.skin = skin;
   p.lane = lane;
   p.sort = sort;
+  p.keep_keys = true;  // expect_list_matches checks the order
   return p;
 }
 
