@@ -23,6 +23,7 @@
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include <xsimd/xsimd.hpp>
@@ -262,18 +263,25 @@ inline RecordArena& record_arena() {
 /// pad slots (one per 65 536) hold copies of the dummy's record.
 class RecordBuffer {
  public:
-  /// Records for every slot of `list`, `stride` Reals each (contents undefined until packed).
-  Real* get(const PairListView& list, int stride) {
+  /// Records for every slot of `list`: `stride` Reals each (4-groups, the returned block) and
+  /// `side` Reals each in a second block (side(): fields read one at a time with load1, which need
+  /// no padding to a 4-group). Contents undefined until packed.
+  Real* get(const PairListView& list, int stride, int side = 0) {
     stride_ = std::size_t(stride);
+    side_ = std::size_t(side);
     n_index_ = list.n_index;
     slots_ = list.slot_count();
-    return p_ = record_arena().get(slots_, stride);
+    p_ = record_arena().get(slots_, stride + side);
+    s_ = p_ + std::size_t(slots_) * stride_;
+    return p_;
   }
-  /// pack(j, record of j) for every particle j < n_index, in parallel; then the pad slots.
+  Real* side() const { return s_; }
+  /// pack(j, record of j[, side record of j]) for every particle j < n_index, in parallel; then
+  /// the pad slots.
   template <class Pack>
   void pack_all(Pack&& pack) const {
 #pragma omp parallel for schedule(static)
-    for (Index j = 0; j < n_index_; ++j) pack(j, at(j));
+    for (Index j = 0; j < n_index_; ++j) call(pack, j);
     fill_pads();
   }
   /// Packs what the rows the stage computes (`active(i)`) read: every record when those rows list
@@ -288,23 +296,28 @@ class RecordBuffer {
     if (entries >= n_index_) return pack_all(pack);
     for (Index i = 0; i < list.n_rows; ++i)
       if (active(i))
-        for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-          const Index j = list.neighbour(k);
-          pack(j, at(j));
-        }
-    pack(n_index_ - 1, at(n_index_ - 1));
+        for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) call(pack, list.neighbour(k));
+    call(pack, n_index_ - 1);
     fill_pads();
   }
 
  private:
-  Real* at(Index j) const { return p_ + std::size_t(slot_of(j)) * stride_; }
+  template <class Pack>
+  void call(Pack& pack, Index j) const {
+    const std::size_t s = std::size_t(slot_of(j));
+    if constexpr (std::is_invocable_v<Pack&, Index, Real*, Real*>) pack(j, p_ + s * stride_, s_ + s * side_);
+    else pack(j, p_ + s * stride_);
+  }
   void fill_pads() const {
-    const Real* dummy = at(n_index_ - 1);
-    for (Index s = max_delta; s < slots_ - 1; s += slot_window)
-      std::copy(dummy, dummy + stride_, p_ + std::size_t(s) * stride_);
+    const std::size_t d = std::size_t(slot_of(n_index_ - 1));
+    for (std::size_t s = max_delta; s + 1 < std::size_t(slots_); s += slot_window) {
+      std::copy(p_ + d * stride_, p_ + (d + 1) * stride_, p_ + s * stride_);
+      std::copy(s_ + d * side_, s_ + (d + 1) * side_, s_ + s * side_);
+    }
   }
   Real* p_ = nullptr;
-  std::size_t stride_ = 0;
+  Real* s_ = nullptr;
+  std::size_t stride_ = 0, side_ = 0;
   Index n_index_ = 0, slots_ = 0;
 };
 

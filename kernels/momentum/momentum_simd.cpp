@@ -1,7 +1,8 @@
 /// @file momentum_simd.cpp
 /// xsimd version of MomentumStage (E26–E27), compiled once per SIMD architecture (simd_impl.hpp).
-/// j-record, 12 Reals (96 B in double): (x, y, z, V²) (u_x, u_y, u_z, ρ) (p, 0, 0, 0), with
-/// V_j² = (m_j/ρ_j)² formed once per particle instead of once per pair. The dummy (and any
+/// j-record, 8 Reals (x, y, z, V²) (u_x, u_y, u_z, ρ) and p in the side block (72 B per particle
+/// in double instead of a third, three-quarters empty 4-group), with V_j² = (m_j/ρ_j)² formed once
+/// per particle instead of once per pair. The dummy (and any
 /// particle with ρ <= 0) gets V² = 0, ρ = 1, p = 0 so that masked lanes stay finite.
 /// Same contract as momentum_ref: pairs with r >= R_c or r = 0 are skipped, non-fluid rows get 0.
 #include "kernels/common/simd_impl.hpp"
@@ -10,19 +11,20 @@
 namespace jetsph::kernels::JETSPH_SIMD_NS {
 namespace {
 
-constexpr int stride = 12;
+constexpr int stride = 8;
 RecordBuffer records;
 
 template <KernelKind K>
 void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairListView& list,
          const MomentumStage::Params& p) {
-  Real* rec = records.get(list, stride);
-  records.pack_all([&](Index j, Real* r) {
+  Real* rec = records.get(list, stride, 1);
+  const Real* side = records.side();
+  records.pack_all([&](Index j, Real* r, Real* s) {
     const bool ok = in.rho[j] > 0;
     const Real V = ok ? in.m[j] / in.rho[j] : Real(0);
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = V * V;
     r[4] = in.ux[j], r[5] = in.uy[j], r[6] = in.uz[j], r[7] = ok ? in.rho[j] : Real(1);
-    r[8] = ok ? in.p[j] : Real(0), r[9] = 0, r[10] = 0, r[11] = 0;
+    s[0] = ok ? in.p[j] : Real(0);
   });
   const BKernel<K> ker(p.h);
   const double rc = support_in_h * p.h;
@@ -47,7 +49,7 @@ void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairL
       B xj, yj, zj, Vj2, uxj, uyj, uzj, rho_j;
       load4(jg, 0, xj, yj, zj, Vj2);
       load4(jg, 4, uxj, uyj, uzj, rho_j);
-      const B p_j = load1(jg, 8);
+      const B p_j = load1(group(list, side, 1, k), 0);
       const B dx = xi - xj, dy = yi - yj, dz = zi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB inside = (r2 < rc2) & (r2 > zero);

@@ -20,7 +20,7 @@ namespace jetsph::kernels {
 struct WallExtrapolationStage {
   static constexpr std::string_view name = "wall_extrapolation";
   static constexpr double flops_per_pair = 30;
-  static constexpr double bytes_per_pair = 11 * sizeof(Real) + 4 + list_bytes_per_entry;
+  static constexpr double bytes_per_pair = 8 * sizeof(Real) + 4 + list_bytes_per_entry;  // x, y, z, v, ρ, p, kind of f + list
   struct Params {
     KernelKind kernel = KernelKind::cubic_spike;
     double h = 0;

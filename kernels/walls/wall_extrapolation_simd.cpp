@@ -1,15 +1,16 @@
 /// @file wall_extrapolation_simd.cpp
 /// xsimd version of WallExtrapolationStage (E28, E30), compiled once per SIMD architecture
-/// (simd_impl.hpp). j-record, 12 Reals: (x, y, z, fluid) (v_x, v_y, v_z, p) (b_x, b_y, b_z, ρ) with
-/// fluid = 1 for a fluid particle (only fluid neighbours enter the sums). Only wall and buffer rows
-/// are computed; fluid rows are not written (out.p may alias in.p: the records are packed first).
+/// (simd_impl.hpp). j-record, 8 Reals: (x, y, z, ρ_f) (v_x, v_y, v_z, p) with ρ_f = ρ for a fluid
+/// particle and 0 otherwise (only fluid neighbours enter the sums); b_f is evaluated from z_f in
+/// the registers (Params::body, core/body_acceleration.hpp). Only wall and buffer rows are
+/// computed; fluid rows are not written (out.p may alias in.p: the records are packed first).
 #include "kernels/common/simd_impl.hpp"
 #include "kernels/walls/wall_extrapolation.hpp"
 
 namespace jetsph::kernels::JETSPH_SIMD_NS {
 namespace {
 
-constexpr int stride = 12;
+constexpr int stride = 8;
 RecordBuffer records;
 
 template <KernelKind K>
@@ -18,14 +19,15 @@ void run(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out
   constexpr auto fluid = static_cast<std::int32_t>(Kind::fluid);
   Real* rec = records.get(list, stride);
   records.pack_all([&](Index j, Real* r) {
-    r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = in.kind[j] == fluid ? Real(1) : Real(0);
+    r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = in.kind[j] == fluid ? in.rho[j] : Real(0);
     r[4] = in.vx[j], r[5] = in.vy[j], r[6] = in.vz[j], r[7] = in.p[j];
-    p.body.at(in.kind[j] == fluid, in.z[j], r[8], r[9], r[10]);
-    r[11] = in.rho[j];
   });
   const BKernel<K> ker(p.h);
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc)), zero(Real(0)), one(Real(1));
+  // b_f = g, + a_z e_z where z_f >= z_min (BodyAcceleration::at, lane-wise; 0 on the masked lanes).
+  const B bx(Real(p.body.g[0])), by(Real(p.body.g[1])), bz0(Real(p.body.g[2])), z_min(Real(p.body.z_min)),
+      a_z(Real(p.body.a_z));
 #pragma omp parallel for schedule(dynamic, row_chunk)
   for (Index w = 0; w < list.n_rows; ++w) {
     if (in.kind[w] == fluid) continue;
@@ -33,14 +35,14 @@ void run(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out
     B sw = zero, sp = zero, svx = zero, svy = zero, svz = zero, nf = zero;
     for (Index k = list.offsets[w]; k < list.offsets[w + 1]; k += W) {
       const JGroup jg = group(list, rec, stride, k);
-      B xf, yf, zf, fl, vx, vy, vz, pf, bx, by, bz, rho;
-      load4(jg, 0, xf, yf, zf, fl);
+      B xf, yf, zf, rho, vx, vy, vz, pf;
+      load4(jg, 0, xf, yf, zf, rho);
       const B dx = xw - xf, dy = yw - yf, dz = zw - zf;
       const B r2 = dx * dx + dy * dy + dz * dz;
-      const BB use = (r2 < rc2) & (fl > zero);
+      const BB use = (r2 < rc2) & (rho > zero);
       if (!xsimd::any(use)) continue;  // wall rows deep in the wall see few fluid particles
       load4(jg, 4, vx, vy, vz, pf);
-      load4(jg, 8, bx, by, bz, rho);
+      const B bz = bz0 + xsimd::select(zf >= z_min, a_z, zero);
       const B Wwf = xsimd::select(use, ker.W(r2 * rsqrt_nr(floor_r2(r2))), zero);
       const B b_dot_r = bx * dx + by * dy + bz * dz;  // (b_f − a_w)·r_wf, a_w = 0
       sw += Wwf;
