@@ -38,7 +38,7 @@ double in_support_fraction(integrator::Simulation& sim) {
 #pragma omp parallel for schedule(static) reduction(+ : listed, inside)
   for (Index i = 0; i < list.n_rows; ++i)
     for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
-      const Index j = list.neighbour(q);
+      const Index j = list.neighbour(i, q);
       if (j == dummy) continue;
       const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
       ++listed;

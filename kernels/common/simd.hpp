@@ -41,8 +41,9 @@ int arch_lanes(SimdArch a);
 /// registers: the widest compiled register (64 bytes) over sizeof(Real), i.e. 8 in double and 16
 /// in float. Rows padded to this are a multiple of every narrower width as well.
 inline constexpr Index simd_lane = Index(simd_alignment / sizeof(Real));
-/// Bytes of list read per listed pair (core/pair_list.hpp): a 16-bit delta and a 32-bit base per
-/// chunk of simd_lane entries, 2.5 in double and 2.25 in float (the stages' bytes_per_pair models).
-inline constexpr double list_bytes_per_entry = double(sizeof(std::uint16_t)) + double(sizeof(Index)) / double(simd_lane);
+/// Bytes of list read per listed pair (core/pair_list.hpp): a 16-bit delta and a 16-bit window per
+/// chunk of simd_lane entries, 2.25 in double and 2.125 in float (the stages' bytes_per_pair
+/// models; the 4-byte row base is per row, not per pair).
+inline constexpr double list_bytes_per_entry = double(sizeof(std::uint16_t)) * (1 + 1.0 / double(simd_lane));
 
 }  // namespace jetsph::kernels

@@ -110,15 +110,16 @@ inline B rsqrt_nr(B x) {
 /// test_simd_equivalence). Terms with W′/r must still be masked at r = 0 (see momentum_simd).
 inline B floor_r2(B r2) { return xsimd::max(r2, B(Real(std::numeric_limits<float>::min()))); }
 
-/// The j side of one register: list entries k … k+W−1, whose records are rb + d[l]·stride
-/// (rb = the records at the chunk's base slot; core/pair_list.hpp).
+/// The j side of one register: entries k … k+W−1 of row i, whose records are rb + d[l]·stride
+/// (rb = the records at the chunk's window start, row_base[i] + 65 536 w; core/pair_list.hpp).
 struct JGroup {
   const Real* __restrict rb;
   const std::uint16_t* __restrict d;
   int stride;
 };
-inline JGroup group(const PairListView& list, const Real* rec, int stride, Index k) {
-  return {rec + std::size_t(list.base[k >> list.lane_shift]) * std::size_t(stride), list.delta + k, stride};
+inline JGroup group(const PairListView& list, const Real* rec, int stride, Index i, Index k) {
+  const Index start = list.row_base[i] + (Index(list.window[k >> list.lane_shift]) << 16);
+  return {rec + std::size_t(start) * std::size_t(stride), list.delta + k, stride};
 }
 
 /// Fields off .. off+3 of the group's records, transposed into four registers (lane l = the
@@ -296,7 +297,7 @@ class RecordBuffer {
     if (entries >= n_index_) return pack_all(pack);
     for (Index i = 0; i < list.n_rows; ++i)
       if (active(i))
-        for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) call(pack, list.neighbour(k));
+        for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) call(pack, list.neighbour(i, k));
     call(pack, n_index_ - 1);
     fill_pads();
   }

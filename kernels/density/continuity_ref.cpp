@@ -25,7 +25,7 @@ void continuity_ref(const ContinuityStage::In& in, const ContinuityStage::Out& o
       const double rho_i = in.rho[i];
       double div = 0, diff = 0;
       for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-        const Index j = list.neighbour(k);
+        const Index j = list.neighbour(i, k);
         const double dx = double(in.x[i]) - in.x[j], dy = double(in.y[i]) - in.y[j],
                      dz = double(in.z[i]) - in.z[j];
         const double r2 = dx * dx + dy * dy + dz * dz;

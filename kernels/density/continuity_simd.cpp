@@ -40,7 +40,7 @@ void run(const ContinuityStage::In& in, const ContinuityStage::Out& out, const P
     const B rho_i(in.rho[i]);
     B div = zero, diff = zero;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
-      const JGroup jg = group(list, rec, stride, k);
+      const JGroup jg = group(list, rec, stride, i, k);
       B xj, yj, zj, Vj, vxj, vyj, vzj, rho_j;
       load4(jg, 0, xj, yj, zj, Vj);
       load4(jg, 4, vxj, vyj, vzj, rho_j);

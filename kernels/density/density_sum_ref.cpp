@@ -20,7 +20,7 @@ void density_sum_ref(const DensitySumStage::In& in, const DensitySumStage::Out& 
       }
       double sum = self;  // E10: self included
       for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-        const Index j = list.neighbour(k);
+        const Index j = list.neighbour(i, k);
         const double dx = double(in.x[i]) - in.x[j], dy = double(in.y[i]) - in.y[j],
                      dz = double(in.z[i]) - in.z[j];
         const double r2 = dx * dx + dy * dy + dz * dz;

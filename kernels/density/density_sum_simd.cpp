@@ -31,7 +31,7 @@ void run(const DensitySumStage::In& in, const DensitySumStage::Out& out, const P
     const B xi(in.x[i]), yi(in.y[i]), zi(in.z[i]);
     B sum(Real(0));
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
-      const JGroup jg = group(list, rec, stride, k);
+      const JGroup jg = group(list, rec, stride, i, k);
       B xj, yj, zj, pad;
       load4(jg, 0, xj, yj, zj, pad);
       const B dx = xi - xj, dy = yi - yj, dz = zi - zj;

@@ -24,7 +24,7 @@ void momentum_ref(const MomentumStage::In& in, const MomentumStage::Out& out, co
       const double Vi2 = (m_i / rho_i) * (m_i / rho_i);
       double ax = 0, ay = 0, az = 0;
       for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-        const Index j = list.neighbour(k);
+        const Index j = list.neighbour(i, k);
         const double dx = double(in.x[i]) - in.x[j], dy = double(in.y[i]) - in.y[j],
                      dz = double(in.z[i]) - in.z[j];
         const double r2 = dx * dx + dy * dy + dz * dz;

@@ -45,11 +45,11 @@ void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairL
     const B rho_i(in.rho[i]), p_i(in.p[i]), Vi2(Vi * Vi);
     B ax = zero, ay = zero, az = zero;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
-      const JGroup jg = group(list, rec, stride, k);
+      const JGroup jg = group(list, rec, stride, i, k);
       B xj, yj, zj, Vj2, uxj, uyj, uzj, rho_j;
       load4(jg, 0, xj, yj, zj, Vj2);
       load4(jg, 4, uxj, uyj, uzj, rho_j);
-      const B p_j = load1(group(list, side, 1, k), 0);
+      const B p_j = load1(group(list, side, 1, i, k), 0);
       const B dx = xi - xj, dy = yi - yj, dz = zi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
       const BB inside = (r2 < rc2) & (r2 > zero);

@@ -24,7 +24,7 @@ void shifting_velocity_ref(const ShiftingStage::In& in, const ShiftingStage::Out
       double sx = 0, sy = 0, sz = 0;  // S_i
       bool at_wall = false;
       for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-        const Index j = list.neighbour(k);
+        const Index j = list.neighbour(i, k);
         const double dx = double(in.x[i]) - in.x[j], dy = double(in.y[i]) - in.y[j],
                      dz = double(in.z[i]) - in.z[j];
         const double r2 = dx * dx + dy * dy + dz * dz;

@@ -70,7 +70,7 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
     double bx = 0, by = 0, bz = 0;  // E19 cover vector Σ e_ij
     int n_real = 0;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-      const Index j = list.neighbour(k);
+      const Index j = list.neighbour(i, k);
       Pair p;
       if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
       const double r = std::sqrt(p.r2);                                              // [1]
@@ -109,7 +109,7 @@ void colour_matrix_impl(const ColourMatrixStage::In& in, const ColourMatrixStage
         const double px = xi + s * bx, py = yi + s * by, pz = zi + s * bz;
         flag = 1;
         for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-          const Index j = list.neighbour(k);
+          const Index j = list.neighbour(i, k);
           Pair q;
           if (j == i || in.m[j] <= 0) continue;
           if (inside(px, py, pz, in.x[j], in.y[j], in.z[j], cover_r2, q)) {
@@ -151,7 +151,7 @@ void colour_gradient_impl(const ColourGradientStage::In& in, const ColourGradien
     Index s = in.surface[i] ? i : Index(-1);
     double s_r2 = in.surface[i] ? 0.0 : std::numeric_limits<double>::infinity();
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-      const Index j = list.neighbour(k);
+      const Index j = list.neighbour(i, k);
       Pair p;
       if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
       const bool fluid_j = in.kind[j] == kind_fluid;
@@ -217,7 +217,7 @@ void curvature_impl(const CurvatureStage::In& in, const CurvatureStage::Out& out
     const Sym Li = load_linv(in, i);
     double kappa = 0;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-      const Index j = list.neighbour(k);
+      const Index j = list.neighbour(i, k);
       Pair p;
       if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
       if (p.r2 == 0) continue;
@@ -263,7 +263,7 @@ void curvature_extension_impl(const CurvatureExtensionStage::In& in,
       den = w0;
     }
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-      const Index j = list.neighbour(k);
+      const Index j = list.neighbour(i, k);
       Pair p;
       if (j == i || !inside(xi, yi, zi, in.x[j], in.y[j], in.z[j], rc2, p)) continue;  // [8]
       if (!in_band(j)) continue;

@@ -66,7 +66,7 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
     const B vxi(Cont ? ic.vx[i] : Real(0)), vyi(Cont ? ic.vy[i] : Real(0)), vzi(Cont ? ic.vz[i] : Real(0));
     const B rho_i(Cont ? ic.rho[i] : Real(0));
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
-      const JGroup jg = group(list, rec, stride, k);
+      const JGroup jg = group(list, rec, stride, i, k);
       B xj, yj, zj, v0;
       load4(jg, 0, xj, yj, zj, v0);
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
@@ -119,7 +119,7 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
         const double px = xi + s * Bx, py = yi + s * By, pz = zi + s * Bz;
         flag = 1;
         for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-          const Index j = list.neighbour(k);
+          const Index j = list.neighbour(i, k);
           if (j == i || in.m[j] <= 0) continue;
           const double qx = px - in.x[j], qy = py - in.y[j], qz = pz - in.z[j];
           if (qx * qx + qy * qy + qz * qz < cover_r2) {
@@ -205,7 +205,7 @@ void nearest_surface_run(const ColourGradientStage::In& in, const ColourGradient
     const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]);
     NearestLanes best(n_index);
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
-      const JGroup jg = group(list, rec, stride, k);
+      const JGroup jg = group(list, rec, stride, i, k);
       B xj, yj, zj, jr;
       load4(jg, 0, xj, yj, zj, jr);
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
@@ -249,7 +249,7 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
     B gx = zero, gy = zero, gz = zero, lx = zero, ly = zero, lz = zero;
     NearestLanes best(n_index);
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
-      const JGroup jg = group(list, rec, stride, k);
+      const JGroup jg = group(list, rec, stride, i, k);
       B xj, yj, zj, v0, cj, sj, jr, inv_cj;
       load4(jg, 0, xj, yj, zj, v0);
       if constexpr (Nearest || Literal) load4(jg, 4, cj, sj, jr, inv_cj);
@@ -325,7 +325,7 @@ void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out,
         zz(in.Linv_zz[i]);
     B kappa = zero;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
-      const JGroup jg = group(list, rec, stride, k);
+      const JGroup jg = group(list, rec, stride, i, k);
       B xj, yj, zj, v0, nxj, nyj, nzj, bj;
       load4(jg, 0, xj, yj, zj, v0);
       load4(jg, 4, nxj, nyj, nzj, bj);
@@ -379,7 +379,7 @@ void curvature_extension_run(const CurvatureExtensionStage::In& in, const Curvat
     const B bxi(in.x[i]), byi(in.y[i]), bzi(in.z[i]);
     B num = zero, den = zero;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
-      const JGroup jg = group(list, rec, stride, k);
+      const JGroup jg = group(list, rec, stride, i, k);
       B xj, yj, zj, bj;
       load4(jg, 0, xj, yj, zj, bj);
       const B kj = load1(jg, 4);

@@ -18,7 +18,7 @@ void wall_extrapolation_ref(const WallExtrapolationStage::In& in, const WallExtr
       double sw = 0, sp = 0, svx = 0, svy = 0, svz = 0;
       int nf = 0;
       for (Index k = list.offsets[w]; k < list.offsets[w + 1]; ++k) {
-        const Index f = list.neighbour(k);
+        const Index f = list.neighbour(w, k);
         if (in.kind[f] != fluid) continue;
         const double dx = double(in.x[w]) - in.x[f], dy = double(in.y[w]) - in.y[f],
                      dz = double(in.z[w]) - in.z[f];

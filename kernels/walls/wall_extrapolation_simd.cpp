@@ -34,7 +34,7 @@ void run(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out
     const B xw(in.x[w]), yw(in.y[w]), zw(in.z[w]);
     B sw = zero, sp = zero, svx = zero, svy = zero, svz = zero, nf = zero;
     for (Index k = list.offsets[w]; k < list.offsets[w + 1]; k += W) {
-      const JGroup jg = group(list, rec, stride, k);
+      const JGroup jg = group(list, rec, stride, w, k);
       B xf, yf, zf, rho, vx, vy, vz, pf;
       load4(jg, 0, xf, yf, zf, rho);
       const B dx = xw - xf, dy = yw - yf, dz = zw - zf;

@@ -360,7 +360,7 @@ void Simulation::check_state(const char* stage) const {
     if (!lists || i >= list.n_rows) return true;
     int count = 1;  // self
     for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
-      const Index j = list.neighbour(q);
+      const Index j = list.neighbour(i, q);
       if (j == s.dummy()) continue;
       const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
       count += dx * dx + dy * dy + dz * dz < rc2;
@@ -412,7 +412,7 @@ void Simulation::blow_up(Index i, const std::string& check, const char* stage) c
   if (search_ && search_->stats().builds > 0 && i < search_->list().n_rows) {
     const auto list = search_->list();
     for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
-      const Index j = list.neighbour(q);
+      const Index j = list.neighbour(i, q);
       if (j == s.dummy()) continue;
       const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
       near.emplace_back(std::sqrt(dx * dx + dy * dy + dz * dz), j);

@@ -374,15 +374,16 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
   // to count the rest, and is walked again into a list of the counted size.
   offsets_.resize(static_cast<std::size_t>(n) + 1);
   offsets_[0] = 0;
+  row_base_.resize(static_cast<std::size_t>(n));
   auto reallocate = [&](double entries) {
     UninitAlignedVector<std::uint16_t>().swap(delta_);
-    UninitAlignedVector<Index>().swap(base_);
+    UninitAlignedVector<std::uint16_t>().swap(window_);
     const std::size_t e = static_cast<std::size_t>(entries * 1.1) + std::size_t(lane);
     delta_.resize(e);
-    base_.resize(e / std::size_t(lane) + 1);
+    window_.resize(e / std::size_t(lane) + 1);
   };
   delta_.resize(delta_.capacity());
-  base_.resize(base_.capacity());
+  window_.resize(window_.capacity());
   if (built_ && built_locals_ > 0) {
     const double expect = double(stats_.padded) / double(built_locals_) * double(n);
     if (expect > double(delta_.size())) reallocate(expect);
@@ -400,13 +401,13 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
     {
       StencilWalk walk(grid, buckets, r, pos, list_radius(), kinds);
       std::vector<std::pair<std::int64_t, Index>> keyed;  // (id, j): ids loaded once per entry
-      std::vector<Index> row, base;
-      std::vector<std::uint16_t> delta;
-      std::vector<Index> length(static_cast<std::size_t>(row_chunk));
+      std::vector<Index> row;
+      std::vector<std::uint16_t> window, delta;
+      std::vector<Index> length(static_cast<std::size_t>(row_chunk)), base(static_cast<std::size_t>(row_chunk));
 #pragma omp for schedule(dynamic, 1) ordered
       for (Index c = 0; c < chunks; ++c) {
         const Index i0 = c * row_chunk, i1 = std::min(n, i0 + row_chunk);
-        base.clear();
+        window.clear();
         delta.clear();
         for (Index i = i0; i < i1; ++i) {
           const std::span<const Index> found = walk.collect(i, cell[i]);
@@ -424,15 +425,19 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
             std::sort(row.begin(), row.end());
             sorted = row;
           }
-          length[static_cast<std::size_t>(i - i0)] = encode_row(sorted, lane, dummy, base, delta, !by_id);
+          const auto q = static_cast<std::size_t>(i - i0);
+          base[q] = encode_row(sorted, lane, dummy, window, delta, length[q], !by_id);
         }
 #pragma omp ordered
         {
           const std::size_t end = used + delta.size();
           if (end <= delta_.size()) {
-            for (Index i = i0; i < i1; ++i) offsets_[i + 1] = offsets_[i] + length[static_cast<std::size_t>(i - i0)];
+            for (Index i = i0; i < i1; ++i) {
+              offsets_[i + 1] = offsets_[i] + length[static_cast<std::size_t>(i - i0)];
+              row_base_[i] = base[static_cast<std::size_t>(i - i0)];
+            }
             std::copy(delta.begin(), delta.end(), delta_.begin() + static_cast<std::ptrdiff_t>(used));
-            std::copy(base.begin(), base.end(), base_.begin() + static_cast<std::ptrdiff_t>(used / std::size_t(lane)));
+            std::copy(window.begin(), window.end(), window_.begin() + static_cast<std::ptrdiff_t>(used / std::size_t(lane)));
           }
           used = end;
         }
@@ -547,7 +552,8 @@ void NeighbourSearch::refresh_ghosts(ParticleStore& store, Field field) const {
 }
 
 PairListView NeighbourSearch::list() const {
-  return PairListView{built_locals_, offsets_.data(), base_.data(), delta_.data(), params_.lane, lane_shift_, built_index_};
+  return PairListView{built_locals_, offsets_.data(), row_base_.data(), window_.data(), delta_.data(),
+                      params_.lane,  lane_shift_,     built_index_};
 }
 
 }  // namespace jetsph::neighbours

@@ -155,10 +155,10 @@ class NeighbourSearch {
   std::vector<Index> ghost_src_;
   std::vector<std::array<Real, 3>> ghost_shift_;
   AlignedVector<Index> offsets_;
-  // The encoded list (core/pair_list.hpp): a base per chunk of `lane` entries, a 16-bit delta per
-  // entry; capacity = size, pages touched only where written.
-  UninitAlignedVector<Index> base_;
-  UninitAlignedVector<std::uint16_t> delta_;
+  // The encoded list (core/pair_list.hpp): a base slot per row, a 16-bit window per chunk of `lane`
+  // entries, a 16-bit delta per entry; capacity = size, pages touched only where written.
+  AlignedVector<Index> row_base_;
+  UninitAlignedVector<std::uint16_t> window_, delta_;
   int lane_shift_ = 0;
   bool built_ = false;
   std::array<double, 3> frame_shift_{0, 0, 0};  // c of needs_rebuild [m], 0 after each build

@@ -56,7 +56,7 @@ struct BruteList {
     enc.add_row(js);
     ++n_rows;
     const PairListView v = enc.view();
-    for (Index k = offsets.back(); k < enc.offsets.back(); ++k) neighbours.push_back(v.neighbour(k));
+    for (Index k = offsets.back(); k < enc.offsets.back(); ++k) neighbours.push_back(v.neighbour(n_rows - 1, k));
     offsets.push_back(enc.offsets.back());
   }
   PairListView view() const { return enc.view(); }

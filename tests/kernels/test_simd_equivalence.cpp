@@ -280,7 +280,7 @@ TEST_P(SimdEquivalence, IndicesBeyondOneChunkReach) {
   ASSERT_GT(v.slot_count(), b.n + 1);  // a pad slot inside the records
   Index cut = 0;  // chunks padded before the end of their row
   for (Index i = 0; i < b.n; ++i)
-    for (Index k = v.offsets[i]; k + 1 < v.offsets[i + 1]; ++k) cut += v.neighbour(k) == b.n && v.neighbour(k + 1) != b.n;
+    for (Index k = v.offsets[i]; k + 1 < v.offsets[i + 1]; ++k) cut += v.neighbour(i, k) == b.n && v.neighbour(i, k + 1) != b.n;
   ASSERT_GT(cut, 0);
   const std::size_t n = b.x.size();
   std::vector<Real> vel(3 * n), rho(n, Real(1000)), p(n), ra(n), ga(n), rx(n), ry(n), rz(n), gx(n), gy(n), gz(n);

@@ -128,13 +128,13 @@ void expect_list_matches(ParticleStore& st, const NeighbourSearch& ns,
     ASSERT_EQ((end - begin) % list.lane, 0) << "row " << i;
     std::vector<Neighbour> got;
     Index k = begin;
-    for (; k < end && list.neighbour(k) != st.dummy(); ++k) {
-      const Index j = list.neighbour(k);
+    for (; k < end && list.neighbour(i, k) != st.dummy(); ++k) {
+      const Index j = list.neighbour(i, k);
       ASSERT_GE(j, 0);
       ASSERT_LT(j, st.size());
       ASSERT_NE(j, i);
       if (k > begin) {
-        ASSERT_LT(list.neighbour(k - 1), j) << "row " << i << " not ascending";
+        ASSERT_LT(list.neighbour(i, k - 1), j) << "row " << i << " not ascending";
       }
       std::array<int, 3> image{0, 0, 0};
       if (j >= st.n_local()) {
@@ -146,7 +146,7 @@ void expect_list_matches(ParticleStore& st, const NeighbourSearch& ns,
       got.emplace_back(st.id()[j], image[0], image[1], image[2]);
     }
     const Index real_end = k;
-    for (; k < end; ++k) ASSERT_EQ(list.neighbour(k), st.dummy()) << "padding of row " << i;
+    for (; k < end; ++k) ASSERT_EQ(list.neighbour(i, k), st.dummy()) << "padding of row " << i;
     ASSERT_LT(end - real_end, list.lane) << "more padding than needed in row " << i;
     pairs += real_end - begin;
     std::sort(got.begin(), got.end());
@@ -256,10 +256,10 @@ TEST(PairListEncoding, RoundTripAcrossSlotWindows) {
       ASSERT_EQ((v.offsets[i + 1] - v.offsets[i]) % lane, 0);
       std::vector<Index> got;
       for (Index k = v.offsets[i]; k < v.offsets[i + 1]; ++k) {
-        const Index j = v.neighbour(k);
-        ASSERT_LT(v.slot(k), v.slot_count());
+        const Index j = v.neighbour(i, k);
+        ASSERT_LT(v.slot(i, k), v.slot_count());
         if (j != dummy) got.push_back(j);
-        else EXPECT_TRUE(is_pad_slot(v.slot(k)) || v.slot(k) == slot_of(dummy));
+        else EXPECT_TRUE(is_pad_slot(v.slot(i, k)) || v.slot(i, k) == slot_of(dummy));
       }
       ASSERT_EQ(got, rows[std::size_t(i)]) << "lane " << lane << " row " << i;
       if (lane > 1 && i % 2 == 0 && !rows[std::size_t(i)].empty() &&
@@ -434,7 +434,7 @@ TEST(NeighbourSearch, WallRowsWithoutWallNeighbours) {
     ASSERT_EQ(st_full.id()[i], st_cut.id()[i]);
     std::vector<Index> want, got;
     for (Index k = a.offsets[i]; k < a.offsets[i + 1]; ++k) {
-      const Index j = a.neighbour(k);
+      const Index j = a.neighbour(i, k);
       if (j == st_full.dummy()) continue;
       if (st_full.kind()[i] == wall && st_full.kind()[j] == wall) {
         ++dropped;
@@ -443,7 +443,7 @@ TEST(NeighbourSearch, WallRowsWithoutWallNeighbours) {
       want.push_back(j);
     }
     for (Index k = b.offsets[i]; k < b.offsets[i + 1]; ++k)
-      if (b.neighbour(k) != st_cut.dummy()) got.push_back(b.neighbour(k));
+      if (b.neighbour(i, k) != st_cut.dummy()) got.push_back(b.neighbour(i, k));
     ASSERT_EQ(got, want) << "row " << i << " kind " << st_full.kind()[i];
     ASSERT_EQ((b.offsets[i + 1] - b.offsets[i]) % b.lane, 0);
   }
@@ -513,7 +513,7 @@ TEST(NeighbourSearch, SkinCriterionKeepsEveryPairInShearFlow) {
         const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
         if (j == i || dx * dx + dy * dy + dz * dz >= support * support) continue;
         bool listed = false;
-        for (Index k = l.offsets[i]; k < l.offsets[i + 1] && !listed; ++k) listed = l.neighbour(k) == j;
+        for (Index k = l.offsets[i]; k < l.offsets[i + 1] && !listed; ++k) listed = l.neighbour(i, k) == j;
         ASSERT_TRUE(listed) << "step " << step << ": pair " << i << "-" << j << " missing";
         ++checks;
       }
