@@ -412,21 +412,21 @@ void NeighbourSearch::build_list(ParticleStore& store, const CellGrid& grid) {
         for (Index i = i0; i < i1; ++i) {
           const std::span<const Index> found = walk.collect(i, cell[i]);
           pairs += static_cast<long long>(found.size());
-          std::span<const Index> sorted = found;  // the walk usually gives ascending j
+          std::span<const Index> ordered = found;  // the walk usually gives ascending j
           if (by_id) {  // by (id, index), ties (periodic images of one particle) by index
             keyed.resize(found.size());
             for (std::size_t q = 0; q < found.size(); ++q) keyed[q] = {id[found[q]], found[q]};
             std::sort(keyed.begin(), keyed.end());
             row.resize(found.size());
             for (std::size_t q = 0; q < found.size(); ++q) row[q] = keyed[q].second;
-            sorted = row;
+            ordered = row;
           } else if (!std::is_sorted(found.begin(), found.end())) {
             row.assign(found.begin(), found.end());
             std::sort(row.begin(), row.end());
-            sorted = row;
+            ordered = row;
           }
           const auto q = static_cast<std::size_t>(i - i0);
-          base[q] = encode_row(sorted, lane, dummy, window, delta, length[q], !by_id);
+          base[q] = encode_row(ordered, lane, dummy, window, delta, length[q], !by_id);
         }
 #pragma omp ordered
         {
