@@ -219,8 +219,9 @@ inline void require_lanes(const PairListView& list, const char* stage) {
 /// Packed j-records, one page-aligned block per architecture shared by every stage: a stage
 /// packs its records at entry and reads them only until it returns, and the simulation runs one
 /// stage at a time (stages are not re-entrant), so no two stages need theirs at once. Sharing
-/// keeps the largest stage's records (momentum: 12 Reals per particle) instead of the sum over
-/// stages (~37 Reals per particle with free surface and walls; perf/README.md "Memory").
+/// keeps the largest stage's records (9 Reals per slot in the dam break, 12 with the continuity
+/// density) instead of the sum over stages (~37 Reals per particle with free surface and walls;
+/// perf/README.md "Memory").
 /// The block is an anonymous mapping of its own (mmap), so that release() gives its pages back to
 /// the system for certain: the simulation releases it while the neighbour list is rebuilt, whose
 /// scratch would otherwise be resident beside it (release_records(); the peak memory is then the

@@ -73,7 +73,7 @@ inline int lane_shift_of(Index lane) {
 /// Encodes row `js` (particle indices, in row order): returns its base slot (0 for an empty row)
 /// and appends its chunks of `lane` entries to `window` (one per chunk) and `delta` (lane per
 /// chunk); `dummy` is the dummy particle's index; `entries` gets the number appended (a multiple of
-/// lane). `ascending`: the caller knows js is sorted (saves a min/max scan and divisions).
+/// lane). `ascending`: the caller knows js is sorted (its ends are then its min and max).
 inline Index encode_row(std::span<const Index> js, Index lane, Index dummy, std::vector<std::uint16_t>& window,
                         std::vector<std::uint16_t>& delta, Index& entries, bool ascending = false) {
   const std::size_t n = js.size(), L = std::size_t(lane);
