@@ -205,10 +205,14 @@ with tempfile.TemporaryDirectory() as tmp:
         if a.attrs["step"] != b.attrs["step"] or not np.array_equal(ia, ib):
             fail(f"skin restart: step {b.attrs['step']} / {len(ib)} particles of the checkpoint, "
                  f"want {a.attrs['step']} / {len(ia)}")
-        # Measured 2.8e-12 m after 25 steps: round-off, grown through the discrete choices of the step
-        # (E19's flag with hysteresis, the tension cap); a wrong list would move particles by ~dx.
-        elif np.max(np.abs(ra - rb)) > 1e-6 * 1.5e-5:  # m: 1e-6 dx
-            fail(f"skin restart: positions differ by {np.max(np.abs(ra - rb)):.3g} m from the uninterrupted run")
+        # Measured 2.8e-12 m after 25 steps in double: round-off, grown through the discrete choices of
+        # the step (E19's flag with hysteresis, the tension cap); a wrong list would move particles by
+        # ~dx. In float a coordinate's own rounding is ~1e-10 m (5.8e-11 m measured): 64 ulps of the
+        # largest |r| there (≈ 5e-4 dx), still far below a wrong list's dx.
+        elif (d := np.max(np.abs(ra.astype(float) - rb.astype(float)))) > (
+                1e-6 * 1.5e-5 if a.attrs["precision"] == "double"
+                else 64 * np.finfo(np.float32).eps * float(np.max(np.abs(ra)))):
+            fail(f"skin restart: positions differ by {d:.3g} m from the uninterrupted run")
 
 for f in failures:
     print("FAIL:", f)
