@@ -25,7 +25,8 @@ void run(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out
   const BKernel<K> ker(p.h);
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc)), zero(Real(0)), one(Real(1));
-  // b_f = g, + a_z e_z where z_f >= z_min (BodyAcceleration::at, lane-wise; 0 on the masked lanes).
+  // b_f = g, + a_z e_z where z_f >= z_min (BodyAcceleration::at, lane-wise); lanes of non-fluid j
+  // carry g too but drop out: their ρ_f is 0 and their W is masked.
   const B bx(Real(p.body.g[0])), by(Real(p.body.g[1])), bz0(Real(p.body.g[2])), z_min(Real(p.body.z_min)),
       a_z(Real(p.body.a_z));
 #pragma omp parallel for schedule(dynamic, row_chunk)
