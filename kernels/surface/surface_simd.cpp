@@ -345,13 +345,15 @@ void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out,
 }
 
 // ---------------------------------------------------------------- pass C2: E24
-// j-record (x, y, z, in_B) (κ_j, 0, 0, 0).
+// j-record (x, y, z, κ_j), a j outside the band B at infinity: its r² is then +inf, beyond every
+// R_c, so the one mask r² < R_c² drops it (its W is NaN there and selected away), and a row reads
+// one 4-group per j (an in_B field would need a second group or a load1 for κ_j).
 RecordBuffer rec_c2;
 
 template <KernelKind K>
 void curvature_extension_run(const CurvatureExtensionStage::In& in, const CurvatureExtensionStage::Out& out,
                              const PairListView& list, const CurvatureExtensionStage::Params& prm) {
-  constexpr int stride = 8;
+  constexpr int stride = 4;
   Real* rec = rec_c2.get(list, stride);
   auto in_band = [&](Index j) {
     return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
@@ -361,9 +363,10 @@ void curvature_extension_run(const CurvatureExtensionStage::In& in, const Curvat
     const double g2 = double(in.gx[i]) * in.gx[i] + double(in.gy[i]) * in.gy[i] + double(in.gz[i]) * in.gz[i];
     return in.kind[i] == kind_fluid && (g2 >= g_min2 || (prm.extend_to_surface && in.surface[i] != 0));
   };
+  constexpr Real far = std::numeric_limits<Real>::infinity();
   rec_c2.pack_rows(list, in_F, [&](Index j, Real* r) {
-    r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = in_band(j) ? Real(1) : Real(0);
-    r[4] = in.kappa[j], r[5] = 0, r[6] = 0, r[7] = 0;
+    const bool b = in_band(j);
+    r[0] = b ? in.x[j] : far, r[1] = b ? in.y[j] : far, r[2] = b ? in.z[j] : far, r[3] = b ? in.kappa[j] : Real(0);
   });
   const BKernel<K> ker(prm.h);
   const double rc = support_in_h * prm.h;
@@ -380,12 +383,11 @@ void curvature_extension_run(const CurvatureExtensionStage::In& in, const Curvat
     B num = zero, den = zero;
     for (Index k = list.offsets[i]; k < list.offsets[i + 1]; k += W) {
       const JGroup jg = group(list, rec, stride, i, k);
-      B xj, yj, zj, bj;
-      load4(jg, 0, xj, yj, zj, bj);
-      const B kj = load1(jg, 4);
+      B xj, yj, zj, kj;
+      load4(jg, 0, xj, yj, zj, kj);
       const B dx = bxi - xj, dy = byi - yj, dz = bzi - zj;
       const B r2 = dx * dx + dy * dy + dz * dz;
-      const B w = xsimd::select((r2 < rc2) & (bj > zero), ker.W(r2 * rsqrt_nr(floor_r2(r2))), zero);
+      const B w = xsimd::select(r2 < rc2, ker.W(r2 * rsqrt_nr(floor_r2(r2))), zero);
       num += w * kj;  // E24
       den += w;
     }
