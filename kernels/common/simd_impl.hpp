@@ -239,6 +239,11 @@ class RecordArena {
       release();
       void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
       if (p == MAP_FAILED) throw std::bad_alloc();
+      // Transparent huge pages where the kernel offers them on request (madvise mode): the block
+      // is faulted in anew after every release, ~1 000 4-KiB faults per rebuild in the quick jet.
+      // Only the 2-MiB-aligned ranges inside the block become huge pages, so its resident size
+      // stays what the stages write. Advice only: where refused, 4-KiB pages as before.
+      ::madvise(p, bytes, MADV_HUGEPAGE);
       p_ = static_cast<Real*>(p);  // page-aligned, so simd_alignment-aligned
       bytes_ = bytes;
     }
