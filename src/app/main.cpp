@@ -335,12 +335,15 @@ int restart_command(const std::string& file, std::string out_dir, int threads,
   if (threads > 0 && threads != info.threads)
     fmt::print(stderr, "warning: the checkpoint was written with {} threads; {} threads give a valid but not "
                "bitwise identical continuation\n", info.threads, threads);
-  if (std::any_of(extra.begin(), extra.end(), [](const auto& o) { return assignment_key(o) == "domain.verlet_skin"; }))
-    fmt::print(stderr, "warning: a changed Verlet skin gives a valid but not bitwise identical continuation (the "
-               "list's entries and padding move the SIMD lanes' round-off)\n");
   std::vector<std::string> overrides = info.overrides;
   overrides.insert(overrides.end(), extra.begin(), extra.end());
   Prepared p = prepare(scene::Scene::from_string(info.scene_text, info.scene_path, overrides));
+  if (std::any_of(extra.begin(), extra.end(), [](const auto& o) { return assignment_key(o) == "domain.verlet_skin"; })) {
+    auto checkpointed = scene::Scene::from_string(info.scene_text, info.scene_path, info.overrides);
+    if (physics::Model::from_scene(checkpointed).skin != p.sim->model().skin)
+      fmt::print(stderr, "warning: a changed Verlet skin gives a valid but not bitwise identical continuation (the "
+                 "list's entries and padding move the SIMD lanes' round-off)\n");
+  }
   if (out_dir.empty()) {
     io::SnapshotReader in(file);
     out_dir = in.attribute_string("out_dir");

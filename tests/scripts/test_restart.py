@@ -15,7 +15,8 @@ on cases/small/dam_break.toml (30 steps); and
      inflow ramp, c_s = 55 m/s): a restart with no step left writes the final snapshot of the
      uninterrupted run, derived fields of the last force pass (a_s, v_wall, wsum, ...) included;
   6. a restart may not change the physics (input error);
-  7. a restart with another Verlet skin is a valid continuation, not a bitwise one (warning).
+  7. a restart with another Verlet skin is a valid continuation, not a bitwise one (warning); with
+     the checkpointed skin it is bitwise and says nothing.
 Final snapshots are compared dataset by dataset, bit for bit, and must have the same step."""
 import os
 import signal
@@ -186,9 +187,17 @@ with tempfile.TemporaryDirectory() as tmp:
     # new list radius, says it is not a bitwise continuation, and stays at round-off distance from
     # the uninterrupted run over these few steps.
     ref = os.path.join(tmp, "jet_ref0")  # case 4's continuity jet and its step-21 checkpoint
+    ck = os.path.join(ref, "checkpoints", "ckpt_000000021.h5")
+    # The checkpointed run's own skin (quick.toml: the default 0.3 dx) is no change: no warning,
+    # and the continuation stays bitwise.
+    out = os.path.join(tmp, "skin_same")
+    p = run(["restart", ck, "--out", out, "--set", "domain.verlet_skin=0.3"])
+    checked += 1
+    if "not bitwise identical" in p.stderr:
+        fail(f"restart --set domain.verlet_skin=0.3 (the checkpointed skin): unexpected warning {p.stderr!r}")
+    same(last_snapshot(ref), last_snapshot(out), "restart with the checkpointed Verlet skin")
     out = os.path.join(tmp, "skin")
-    p = run(["restart", os.path.join(ref, "checkpoints", "ckpt_000000021.h5"), "--out", out,
-             "--set", "domain.verlet_skin=0.15"])
+    p = run(["restart", ck, "--out", out, "--set", "domain.verlet_skin=0.15"])
     checked += 1
     if "not bitwise identical" not in p.stderr or "skin = 2.25e-06 m" not in p.stdout:
         fail(f"restart --set domain.verlet_skin=0.15: want the not-bitwise warning and skin = 0.15 dx in the "
