@@ -12,7 +12,7 @@ JOBS     ?= $(shell nproc)
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 
-.PHONY: all deps configure build run test test-mpi bench bench-dambreak ceilings roofline check-scenes clean
+.PHONY: all deps configure build run test test-mpi bench bench-dambreak bench-jet ceilings roofline check-scenes clean
 all: build
 
 deps:
@@ -52,6 +52,10 @@ bench: build
 # Dam break (cases/dambreak): particle-steps/s and interactions/s at 1 and 2 threads, medians of 3.
 bench-dambreak: build
 	bench/dambreak.sh $(BUILD) 3
+
+# Whole step of the developed quick jet (a checkpoint at 1.2 ms, made once): medians of 5 at 1 and 2 threads.
+bench-jet: build
+	/usr/bin/python3 bench/jet_step.py $(BUILD) --reps 5
 
 # Machine roofs (FMA peak, STREAM triad) with the project's flags, then the roofline plot of bench.json.
 ceilings: build
