@@ -337,6 +337,19 @@ void Simulation::compute_forces() {
   forces_ready_ = true;
 }
 
+template <class F>
+void Simulation::for_each_listed(Index i, F&& f) const {
+  if (!search_ || search_->stats().builds == 0 || i >= search_->list().n_rows) return;
+  const auto list = search_->list();
+  const auto r = store_.r();
+  for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
+    const Index j = list.neighbour(i, q);
+    if (j == store_.dummy()) continue;
+    const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
+    f(j, dx * dx + dy * dy + dz * dz);
+  }
+}
+
 void Simulation::check_state(const char* stage) const {
   // Blow-up diagnosis: a NaN/inf or a fluid density out of bounds stops the run with the culprit.
   const auto& s = store_;
@@ -353,18 +366,12 @@ void Simulation::check_state(const char* stage) const {
   const Real* wsum = s.wsum();
   const double half_bulk = 0.5 * model_.lattice_sum / (model_.dx * model_.dx * model_.dx);
   const bool lists = search_ && search_->stats().builds > 0;
-  const PairListView list = lists ? search_->list() : PairListView{};
   const double rc2 = model_.support * model_.support;
   auto filled = [&](Index i) {
     if (wsum[i] < half_bulk) return false;
-    if (!lists || i >= list.n_rows) return true;
+    if (!lists || i >= search_->list().n_rows) return true;
     int count = 1;  // self
-    for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
-      const Index j = list.neighbour(i, q);
-      if (j == s.dummy()) continue;
-      const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
-      count += dx * dx + dy * dy + dz * dz < rc2;
-    }
+    for_each_listed(i, [&](Index, double r2) { count += r2 < rc2; });
     return 2 * count >= model_.lattice_count;
   };
   auto finite = [&](Index i) {
@@ -409,18 +416,10 @@ void Simulation::blow_up(Index i, const std::string& check, const char* stage) c
       a.x[i], a.y[i], a.z[i], s.rho()[i], s.p()[i], s.wsum()[i]);
   // Neighbours: the Verlet row of i (if the lists exist), nearest first.
   std::vector<std::pair<double, Index>> near;
-  if (search_ && search_->stats().builds > 0 && i < search_->list().n_rows) {
-    const auto list = search_->list();
-    for (Index q = list.offsets[i]; q < list.offsets[i + 1]; ++q) {
-      const Index j = list.neighbour(i, q);
-      if (j == s.dummy()) continue;
-      const double dx = double(r.x[i]) - r.x[j], dy = double(r.y[i]) - r.y[j], dz = double(r.z[i]) - r.z[j];
-      near.emplace_back(std::sqrt(dx * dx + dy * dy + dz * dz), j);
-    }
-    std::sort(near.begin(), near.end(), [](const auto& x, const auto& y) {
-      return x.first < y.first || (!(y.first < x.first) && x.second < y.second);  // NaN distances last-ish
-    });
-  }
+  for_each_listed(i, [&](Index j, double r2) { near.emplace_back(std::sqrt(r2), j); });
+  std::sort(near.begin(), near.end(), [](const auto& x, const auto& y) {
+    return x.first < y.first || (!(y.first < x.first) && x.second < y.second);  // NaN distances last-ish
+  });
   std::string details = fmt::format("neighbours in the Verlet list (R_c = {:.4e} m, skin {:.4e} m): {}\n",
                                     model_.support, model_.skin, near.size());
   details += "  id          kind    distance [m]  distance/dx  rho [kg/m^3]  |v| [m/s]\n";

@@ -132,6 +132,10 @@ class Simulation {
   /// Blow-up diagnosis: throws BlowUpError naming `stage`, the check and the particle.
   void check_state(const char* stage) const;
   [[noreturn]] void blow_up(Index i, const std::string& check, const char* stage) const;
+  /// f(j, r²_ij) for every particle in i's Verlet row (not the padding dummy); nothing when the
+  /// lists are not built or i has no row. The diagnostics' walk (check_state, blow_up).
+  template <class F>
+  void for_each_listed(Index i, F&& f) const;
 
   physics::Model model_;
   RunParams run_;
