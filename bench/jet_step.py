@@ -14,6 +14,11 @@ BUILD/bench-jet/ (rebuilt when the binary's git hash changes: an old checkpoint 
 machine: compare the ratio measured in the same call, not figures of different calls); its
 checkpoint is the first binary's, so both continue the same state.
 
+Before each run, `jetsph_ceilings --core-latency` measures the round trip of a cache line between
+the first two CPUs: on this shared VM the two vCPUs sit on one core complex (130–160 ns) or on two
+(390–410 ns), and the 2-thread step is ~20 % slower in the second case (perf/README.md, session
+16). Each run's figure is kept, and the table gives the medians per placement too.
+
 Usage: bench/jet_step.py [BUILD_DIR=build/release] [--reps 5] [--steps 600] [--threads 1,2]
                          [--compare OTHER/jetsph] [--checkpoint CKPT.h5]"""
 import argparse
@@ -70,7 +75,19 @@ def checkpoint_step(path):
         return int(f.attrs["step"])
 
 
+ceilings = os.path.join(a.build, "perf", "ceilings", "jetsph_ceilings")
+NEAR_NS = 250  # round trips below: both CPUs on one core complex
+
+
+def core_round_trip_ns():
+    if not os.path.exists(ceilings):
+        return None
+    p = subprocess.run([ceilings, "--core-latency"], capture_output=True, text=True)
+    return float(p.stdout) if p.returncode == 0 else None
+
+
 def run(b, ck, step0, n_threads):
+    latency = core_round_trip_ns()
     with tempfile.TemporaryDirectory() as out:
         p = subprocess.run([b, "restart", ck, "--out", out, "--quiet", "--threads", str(n_threads),
                             "--set", "run.end_time=1.0", "--set", f"run.max_steps={step0 + a.steps}",
@@ -86,7 +103,7 @@ def run(b, ck, step0, n_threads):
         f = line.split()
         stages[f[0]] = 1e3 * float(f[1]) / steps  # ms per step
     return {"particle_steps_per_s": float(m.group(3)), "wall_s": float(m.group(2)), "steps": steps,
-            "stage_ms_per_step": stages}
+            "core_round_trip_ns": latency, "stage_ms_per_step": stages}
 
 
 ck = developed_checkpoint()
@@ -105,12 +122,23 @@ json.dump({"checkpoint": os.path.abspath(ck), "steps": a.steps, "reps": a.reps,
           open(os.path.join(out_dir, "jet_step.json"), "w"), indent=1)
 
 print(f"\ndeveloped quick jet ({ck}, step {step0}), {a.steps} steps per run, medians of {a.reps} (interleaved)")
-print("| binary (git) | threads | particle-steps/s | min – max |")
-print("|---|---|---|---|")
+print(f"| binary (git) | threads | particle-steps/s | min – max | core round trip [ns] | "
+      f"median with CPUs near (< {NEAR_NS} ns) / far |")
+print("|---|---|---|---|---|---|")
+
+
+def med(xs, scale=1e6, fmt="{:.3f} M"):
+    return fmt.format(statistics.median(xs) / scale) + f" ({len(xs)})" if xs else "–"
+
+
 for (b, t), r in results.items():
     rates = [x["particle_steps_per_s"] for x in r]
+    lat = [x["core_round_trip_ns"] for x in r if x["core_round_trip_ns"] is not None]
+    near = [x["particle_steps_per_s"] for x in r if (x["core_round_trip_ns"] or 1e9) < NEAR_NS]
+    far = [x["particle_steps_per_s"] for x in r if (x["core_round_trip_ns"] or 0) >= NEAR_NS]
     print(f"| {os.path.relpath(b)} ({git_hash(b)[:7]}) | {t} | {statistics.median(rates) / 1e6:.3f} M | "
-          f"{min(rates) / 1e6:.3f} – {max(rates) / 1e6:.3f} M |")
+          f"{min(rates) / 1e6:.3f} – {max(rates) / 1e6:.3f} M | "
+          f"{(f'{min(lat):.0f} – {max(lat):.0f}' if lat else '–')} | {med(near)} / {med(far)} |")
 cols = list(results)
 names = [n for n in results[cols[0]][0]["stage_ms_per_step"]]
 print("\nstage [ms per step, median] | " + " | ".join(f"{git_hash(b)[:7]} {t}t" for b, t in cols))

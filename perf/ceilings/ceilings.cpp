@@ -5,15 +5,24 @@
 /// a = b + s c (3 arrays beyond the caches, STREAM byte count 3 · sizeof(double) per element),
 /// each with 1 thread and with every thread (OMP_NUM_THREADS / omp_get_max_threads()). Best of
 /// `reps` runs (the machine is shared: the best run is the one least disturbed). Writes JSON to
-/// stdout or to the file given as the first argument.
-///   jetsph_ceilings [out.json] [--triad-mib N] [--reps N]
+/// stdout or to the file given as the first argument. With 2 or more CPUs also the round trip of
+/// one cache line between two threads pinned to the first two CPUs this process may use (median of
+/// `reps` runs of 100 000 round trips): on this shared VM it tells where the two vCPUs sit, 130–160
+/// ns on one core complex and 390–410 ns across (perf/README.md, session 16), which moves the
+/// whole step by ~20 % while the FMA peak and the triad stay the same. `--core-latency` measures
+/// that alone (well under a second) and prints the number, for benchmark scripts.
+///   jetsph_ceilings [out.json] [--triad-mib N] [--reps N] [--core-latency]
 #include <omp.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <xsimd/xsimd.hpp>
@@ -73,17 +82,72 @@ double triad(int threads, std::size_t n, int reps) {
   return best;
 }
 
+/// The first two CPUs of this process's affinity mask; false if it has fewer.
+bool two_cpus(int& c0, int& c1) {
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return false;
+  c0 = c1 = -1;
+  for (int c = 0; c < CPU_SETSIZE && c1 < 0; ++c)
+    if (CPU_ISSET(c, &set)) (c0 < 0 ? c0 : c1) = c;
+  return c1 >= 0;
+}
+
+void pin(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+}
+
+/// Median over `reps` runs of the time for one cache line to go from CPU c0 to c1 and back [ns]
+/// (a flag written by each side in turn, acquire/release).
+double core_round_trip_ns(int c0, int c1, int reps) {
+  constexpr int trips = 100'000;
+  std::vector<double> ns;
+  for (int r = 0; r < reps; ++r) {
+    alignas(64) std::atomic<int> flag{0};
+    std::thread other([&] {
+      pin(c1);
+      for (int k = 0; k < trips; ++k) {
+        while (flag.load(std::memory_order_acquire) != 1) {
+        }
+        flag.store(0, std::memory_order_release);
+      }
+    });
+    pin(c0);
+    const double t0 = now();
+    for (int k = 0; k < trips; ++k) {
+      flag.store(1, std::memory_order_release);
+      while (flag.load(std::memory_order_acquire) != 0) {
+      }
+    }
+    ns.push_back((now() - t0) / trips * 1e9);
+    other.join();
+  }
+  std::sort(ns.begin(), ns.end());
+  return ns[ns.size() / 2];
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string out;
   std::size_t mib = 256;
   int reps = 10;
+  bool latency_only = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--triad-mib" && k + 1 < argc) mib = std::strtoul(argv[++k], nullptr, 10);
     else if (a == "--reps" && k + 1 < argc) reps = std::atoi(argv[++k]);
+    else if (a == "--core-latency") latency_only = true;
     else out = a;
+  }
+  int c0 = -1, c1 = -1;
+  const bool pair = two_cpus(c0, c1);
+  if (latency_only) {
+    if (!pair) return 1;
+    std::printf("%.1f\n", core_round_trip_ns(c0, c1, 5));
+    return 0;
   }
   const int all = omp_get_max_threads();
   std::vector<int> counts{1};
@@ -107,6 +171,12 @@ int main(int argc, char** argv) {
   json += ",\n";
   const std::size_t n = mib * 1024 * 1024 / sizeof(double);
   section("triad_gbs", [&](int t) { return triad(t, n, reps); });
+  if (pair) {  // last: it pins this thread
+    char buf[96];
+    std::snprintf(buf, sizeof buf, ",\n  \"core_round_trip_ns\": {\"cpus\": [%d, %d], \"median\": %.1f}", c0, c1,
+                  core_round_trip_ns(c0, c1, 5));
+    json += buf;
+  }
   json += "\n}\n";
   if (out.empty()) {
     std::fputs(json.c_str(), stdout);
