@@ -16,7 +16,7 @@ checkpoint is the first binary's, so both continue the same state.
 
 Before each run, `jetsph_ceilings --core-latency` measures the round trip of a cache line between
 the first two CPUs: on this shared VM the two vCPUs sit on one core complex (130–160 ns) or on two
-(390–410 ns), and the 2-thread step is ~20 % slower in the second case (perf/README.md, session
+(360–410 ns), and the 2-thread step is ~20 % slower in the second case (perf/README.md, session
 16). Each run's figure is kept, and the table gives the medians per placement too.
 
 Usage: bench/jet_step.py [BUILD_DIR=build/release] [--reps 5] [--steps 600] [--threads 1,2]
@@ -127,8 +127,8 @@ print(f"| binary (git) | threads | particle-steps/s | min – max | core round t
 print("|---|---|---|---|---|---|")
 
 
-def med(xs, scale=1e6, fmt="{:.3f} M"):
-    return fmt.format(statistics.median(xs) / scale) + f" ({len(xs)})" if xs else "–"
+def med(xs):  # median particle-steps/s of some runs, and how many
+    return f"{statistics.median(xs) / 1e6:.3f} M ({len(xs)})" if xs else "–"
 
 
 for (b, t), r in results.items():
