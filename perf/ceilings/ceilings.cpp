@@ -7,8 +7,8 @@
 /// `reps` runs (the machine is shared: the best run is the one least disturbed). Writes JSON to
 /// stdout or to the file given as the first argument. With 2 or more CPUs also the round trip of
 /// one cache line between two threads pinned to the first two CPUs this process may use (median of
-/// `reps` runs of 100 000 round trips): on this shared VM it tells where the two vCPUs sit, 130–160
-/// ns on one core complex and 390–410 ns across (perf/README.md, session 16), which moves the
+/// 5 runs of 100 000 round trips): on this shared VM it tells where the two vCPUs sit, 130–160 ns
+/// on one core complex and 360–410 ns across (perf/README.md, session 16), which moves the
 /// whole step by ~20 % while the FMA peak and the triad stay the same. `--core-latency` measures
 /// that alone (well under a second) and prints the number, for benchmark scripts.
 ///   jetsph_ceilings [out.json] [--triad-mib N] [--reps N] [--core-latency]
