@@ -118,8 +118,7 @@ struct JGroup {
   int stride;
 };
 inline JGroup group(const PairListView& list, const Real* rec, int stride, Index i, Index k) {
-  const Index start = list.row_base[i] + (Index(list.window[k >> list.lane_shift]) << 16);
-  return {rec + std::size_t(start) * std::size_t(stride), list.delta + k, stride};
+  return {rec + std::size_t(list.window_start(i, k)) * std::size_t(stride), list.delta + k, stride};
 }
 
 /// Fields off .. off+3 of the group's records, transposed into four registers (lane l = the

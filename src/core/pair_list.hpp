@@ -49,10 +49,10 @@ struct PairListView {
   /// the length of the particle arrays a kernel may read.
   Index n_index = 0;
 
+  /// First slot of the window that entry k of row i (and its whole chunk) lies in.
+  Index window_start(Index i, Index k) const { return row_base[i] + (Index(window[k >> lane_shift]) << 16); }
   /// Record slot of entry k of row i.
-  Index slot(Index i, Index k) const {
-    return row_base[i] + (Index(window[k >> lane_shift]) << 16) + Index(delta[k]);
-  }
+  Index slot(Index i, Index k) const { return window_start(i, k) + Index(delta[k]); }
   /// Particle index of entry k of row i (padding: the dummy, n_index − 1).
   Index neighbour(Index i, Index k) const {
     const Index s = slot(i, k);
