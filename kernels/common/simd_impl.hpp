@@ -30,6 +30,7 @@
 
 #include "core/pair_list.hpp"
 #include "core/real.hpp"
+#include "kernels/common/row_schedule.hpp"
 #include "kernels/common/smoothing_kernel.hpp"
 
 #if defined(JETSPH_SIMD_ARCH_AVX512BW)
@@ -282,24 +283,37 @@ class RecordBuffer {
     return p_;
   }
   Real* side() const { return s_; }
-  /// pack(j, record of j[, side record of j]) for every particle j < n_index, in parallel; then
-  /// the pad slots.
+  /// pack(j, record of j[, side record of j]) for every particle j < n_index, in parallel: the
+  /// rows' j by the threads that own those rows in `rows` (planned for this list), the rest
+  /// (ghosts, the dummy) in equal shares; then the pad slots.
   template <class Pack>
-  void pack_all(Pack&& pack) const {
-#pragma omp parallel for schedule(static)
-    for (Index j = 0; j < n_index_; ++j) call(pack, j);
+  void pack_all(const RowSchedule& rows, Pack&& pack) const {
+    const int T = rows.threads();
+    const Index n_rows = rows.begin(T);
+    if (T == 1) {
+      for (Index j = 0; j < n_index_; ++j) call(pack, j);
+    } else {
+#pragma omp parallel num_threads(T)
+      {
+        for (int t = omp_get_thread_num(); t < T; t += omp_get_num_threads())
+          for (Index j = rows.begin(t); j < rows.begin(t + 1); ++j) call(pack, j);
+#pragma omp for schedule(static) nowait
+        for (Index j = n_rows; j < n_index_; ++j) call(pack, j);
+      }
+    }
     fill_pads();
   }
-  /// Packs what the rows the stage computes (`active(i)`) read: every record when those rows list
-  /// at least n_index entries, else (a sparse set, e.g. the curvature band of a young jet) only
-  /// the j listed in the active rows and the dummy, serially (a j listed by several rows is
-  /// written again with the same values; no two threads write one record). Then the pad slots.
+  /// Packs what the rows the stage computes (`active(i)`) read: every record (pack_all) when
+  /// those rows list at least n_index entries, else (a sparse set, e.g. the curvature band of a
+  /// young jet) only the j listed in the active rows and the dummy, serially (a j listed by
+  /// several rows is written again with the same values; no two threads write one record). Then
+  /// the pad slots.
   template <class Active, class Pack>
-  void pack_rows(const PairListView& list, Active&& active, Pack&& pack) const {
+  void pack_rows(const PairListView& list, const RowSchedule& rows, Active&& active, Pack&& pack) const {
     long long entries = 0;
     for (Index i = 0; i < list.n_rows; ++i)
       if (active(i)) entries += list.offsets[i + 1] - list.offsets[i];
-    if (entries >= n_index_) return pack_all(pack);
+    if (entries >= n_index_) return pack_all(rows, pack);
     for (Index i = 0; i < list.n_rows; ++i)
       if (active(i))
         for (Index k = list.offsets[i]; k < list.offsets[i + 1]; ++k) call(pack, list.neighbour(i, k));

@@ -14,13 +14,15 @@ namespace {
 
 constexpr int stride = 12;
 RecordBuffer records;
+RowSchedule rows;
 
 template <KernelKind K>
 void run(const ContinuityStage::In& in, const ContinuityStage::Out& out, const PairListView& list,
          const ContinuityStage::Params& p) {
   Real* rec = records.get(list, stride);
   constexpr auto wall = static_cast<std::int32_t>(Kind::wall);
-  records.pack_all([&](Index j, Real* r) {
+  rows.plan(list);
+  records.pack_all(rows, [&](Index j, Real* r) {
     const bool ok = in.rho[j] > 0;
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = ok ? in.m[j] / in.rho[j] : Real(0);
     r[4] = in.vx[j], r[5] = in.vy[j], r[6] = in.vz[j], r[7] = ok ? in.rho[j] : Real(1);
@@ -30,8 +32,8 @@ void run(const ContinuityStage::In& in, const ContinuityStage::Out& out, const P
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc)), zero(Real(0)), eta2(Real(ContinuityStage::eta2_in_h2 * p.h * p.h));
   const Real D = Real(2 * p.diffusion * p.h * p.sound_speed);
-#pragma omp parallel for schedule(dynamic, row_chunk)
-  for (Index i = 0; i < list.n_rows; ++i) {
+#pragma omp parallel num_threads(rows.threads())
+  for (const Index i : RowClaims(rows)) {
     if (in.kind[i] != static_cast<std::int32_t>(Kind::fluid)) {
       out.drho[i] = Real(0);
       continue;

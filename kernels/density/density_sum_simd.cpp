@@ -10,20 +10,22 @@ namespace {
 
 constexpr int stride = 4;
 RecordBuffer records;
+RowSchedule rows;
 
 template <KernelKind K>
 void run(const DensitySumStage::In& in, const DensitySumStage::Out& out, const PairListView& list,
          const DensitySumStage::Params& p) {
   Real* rec = records.get(list, stride);
-  records.pack_all([&](Index j, Real* r) {
+  rows.plan(list);
+  records.pack_all(rows, [&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = 0;
   });
   const BKernel<K> ker(p.h);
   const double rc = support_in_h * p.h;
   const B rc2(Real(rc * rc));
   const Real self = ker.W(B(Real(0))).get(0);
-#pragma omp parallel for schedule(dynamic, row_chunk)
-  for (Index i = 0; i < list.n_rows; ++i) {
+#pragma omp parallel num_threads(rows.threads())
+  for (const Index i : RowClaims(rows)) {
     if (in.kind[i] != static_cast<std::int32_t>(Kind::fluid)) {
       out.wsum[i] = Real(0);
       continue;

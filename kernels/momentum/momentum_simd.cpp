@@ -13,13 +13,15 @@ namespace {
 
 constexpr int stride = 8;
 RecordBuffer records;
+RowSchedule rows;
 
 template <KernelKind K>
 void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairListView& list,
          const MomentumStage::Params& p) {
   Real* rec = records.get(list, stride, 1);
   const Real* side = records.side();
-  records.pack_all([&](Index j, Real* r, Real* s) {
+  rows.plan(list);
+  records.pack_all(rows, [&](Index j, Real* r, Real* s) {
     const bool ok = in.rho[j] > 0;
     const Real V = ok ? in.m[j] / in.rho[j] : Real(0);
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = V * V;
@@ -34,8 +36,8 @@ void run(const MomentumStage::In& in, const MomentumStage::Out& out, const PairL
   const bool as = p.stress > 0;
   const Kernel<K> W_scalar(p.h);
   const B as_coef(Real(0.5 * p.stress)), inv_W_dx(Real(as ? 1.0 / W_scalar.W(p.dx) : 1.0));
-#pragma omp parallel for schedule(dynamic, row_chunk)
-  for (Index i = 0; i < list.n_rows; ++i) {
+#pragma omp parallel num_threads(rows.threads())
+  for (const Index i : RowClaims(rows)) {
     if (in.kind[i] != static_cast<std::int32_t>(Kind::fluid)) {
       out.ax[i] = out.ay[i] = out.az[i] = Real(0);
       continue;

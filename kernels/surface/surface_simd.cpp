@@ -22,6 +22,7 @@ constexpr std::int32_t kind_fluid = static_cast<std::int32_t>(Kind::fluid);
 // j-record (x, y, z, V⁰ = m/ρ0); with the continuity density (Out::drho) followed by
 // continuity_simd's (v_x, v_y, v_z, ρ) (V = m/ρ, d, 0, 0), its conventions for the dummy and walls.
 RecordBuffer rec_a;
+RowSchedule rows_a;
 
 /// Matrix: E18 too (Out::Linv given); else the colour, the kernel sum and the flag only.
 /// Cont: the continuity density rate in the same walk (Out::drho), with continuity_simd's
@@ -34,7 +35,8 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
   const double inv_rho0 = 1.0 / prm.rho0;
   const ContinuityStage::In ic = Cont ? *in.continuity : ContinuityStage::In{};
   constexpr auto wall = static_cast<std::int32_t>(Kind::wall);
-  rec_a.pack_all([&](Index j, Real* r) {
+  rows_a.plan(list);
+  rec_a.pack_all(rows_a, [&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
     if constexpr (Cont) {
       const bool ok = ic.rho[j] > 0;
@@ -52,8 +54,8 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
   const B eta2(Real(ContinuityStage::eta2_in_h2 * prm.h * prm.h));
   const Real D = Real(2 * prm.continuity.diffusion * prm.h * prm.continuity.sound_speed);
 
-#pragma omp parallel for schedule(dynamic, row_chunk)
-  for (Index i = 0; i < list.n_rows; ++i) {
+#pragma omp parallel num_threads(rows_a.threads())
+  for (const Index i : RowClaims(rows_a)) {
     if (in.kind[i] != kind_fluid) {  // wall / buffer rows: neutral (§4: they count as liquid)
       store_neutral_row(out, i);
       continue;
@@ -138,6 +140,7 @@ void colour_matrix_run(const ColourMatrixStage::In& in, const ColourMatrixStage:
 // 1 for a flagged fluid particle, j as a Real (exact below 2^24 in float) for the E16 tie-break.
 // E16 alone (no Out::gx): (x, y, z, j for a flagged fluid particle, else −1).
 RecordBuffer rec_b;
+RowSchedule rows_nearest, rows_b;  // E16 alone, pass B
 
 /// E16 per lane: the nearest flagged j so far, ties broken by position (x, then y, then z) as in
 /// the reference, so the choice depends neither on the particle order nor on the rank layout.
@@ -187,7 +190,8 @@ void nearest_surface_run(const ColourGradientStage::In& in, const ColourGradient
   if (double(n_index) > std::ldexp(1.0, std::numeric_limits<Real>::digits))
     throw std::invalid_argument("colour_gradient (SIMD): particle indices not exact in Real");
   Real* rec = rec_b.get(list, stride);
-  rec_b.pack_all([&](Index j, Real* r) {
+  rows_nearest.plan(list);
+  rec_b.pack_all(rows_nearest, [&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j];
     r[3] = (in.kind[j] == kind_fluid && in.surface[j]) ? Real(j) : Real(-1);
   });
@@ -196,8 +200,8 @@ void nearest_surface_run(const ColourGradientStage::In& in, const ColourGradient
   const double delta_off = prm.delta_off_dx * prm.dx;
   const double d_none = surface_distance_none_in_rc * rc;
 
-#pragma omp parallel for schedule(dynamic, row_chunk)
-  for (Index i = 0; i < list.n_rows; ++i) {
+#pragma omp parallel num_threads(rows_nearest.threads())
+  for (const Index i : RowClaims(rows_nearest)) {
     if (in.kind[i] != kind_fluid) {
       store_neutral_row(out, i, Real(d_none));
       continue;
@@ -225,7 +229,8 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
     throw std::invalid_argument("colour_gradient (SIMD): particle indices not exact in Real");
   Real* rec = rec_b.get(list, stride);
   const double inv_rho0 = 1.0 / prm.rho0;
-  rec_b.pack_all([&](Index j, Real* r) {
+  rows_b.plan(list);
+  rec_b.pack_all(rows_b, [&](Index j, Real* r) {
     const bool fluid = in.kind[j] == kind_fluid;
     const Real cj = fluid ? in.colour[j] : Real(1);
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
@@ -238,8 +243,8 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
   const double delta_off = prm.delta_off_dx * prm.dx;
   const double d_none = surface_distance_none_in_rc * rc;
 
-#pragma omp parallel for schedule(dynamic, row_chunk)
-  for (Index i = 0; i < list.n_rows; ++i) {
+#pragma omp parallel num_threads(rows_b.threads())
+  for (const Index i : RowClaims(rows_b)) {
     if (in.kind[i] != kind_fluid) {
       store_neutral_row(out, i, Real(d_none));
       continue;
@@ -294,6 +299,7 @@ void colour_gradient_run(const ColourGradientStage::In& in, const ColourGradient
 // j-record (x, y, z, V⁰) (n̂_x, n̂_y, n̂_z, in_B): in_B = 1 for j ∈ B, or for every j when the D6
 // switch `band` is off (the literal sum over all neighbours).
 RecordBuffer rec_c1;
+RowSchedule rows_c1;
 
 template <KernelKind K>
 void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out, const PairListView& list,
@@ -304,7 +310,8 @@ void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out,
   auto in_band = [&](Index j) {
     return in.kind[j] == kind_fluid && (!prm.band || double(in.colour[j]) < prm.c_band);
   };
-  rec_c1.pack_rows(list, in_band, [&](Index j, Real* r) {
+  rows_c1.plan(list);
+  rec_c1.pack_rows(list, rows_c1, in_band, [&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = Real(double(in.m[j]) * inv_rho0);
     r[4] = in.n_hat_x[j], r[5] = in.n_hat_y[j], r[6] = in.n_hat_z[j];
     r[7] = (!prm.band || in_band(j)) ? Real(1) : Real(0);
@@ -313,8 +320,8 @@ void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out,
   const double rc = support_in_h * prm.h;
   const B rc2(Real(rc * rc)), zero(Real(0));
 
-#pragma omp parallel for schedule(dynamic, row_chunk)
-  for (Index i = 0; i < list.n_rows; ++i) {
+#pragma omp parallel num_threads(rows_c1.threads())
+  for (const Index i : RowClaims(rows_c1)) {
     if (!in_band(i)) {  // κ = 0 outside B (and on wall / buffer rows)
       out.kappa[i] = 0;
       continue;
@@ -349,6 +356,7 @@ void curvature_run(const CurvatureStage::In& in, const CurvatureStage::Out& out,
 // R_c, so the one mask r² < R_c² drops it (its W is NaN there and selected away), and a row reads
 // one 4-group per j (an in_B field would need a second group or a load1 for κ_j).
 RecordBuffer rec_c2;
+RowSchedule rows_c2;
 
 template <KernelKind K>
 void curvature_extension_run(const CurvatureExtensionStage::In& in, const CurvatureExtensionStage::Out& out,
@@ -364,7 +372,8 @@ void curvature_extension_run(const CurvatureExtensionStage::In& in, const Curvat
     return in.kind[i] == kind_fluid && (g2 >= g_min2 || (prm.extend_to_surface && in.surface[i] != 0));
   };
   constexpr Real far = std::numeric_limits<Real>::infinity();
-  rec_c2.pack_rows(list, in_F, [&](Index j, Real* r) {
+  rows_c2.plan(list);
+  rec_c2.pack_rows(list, rows_c2, in_F, [&](Index j, Real* r) {
     const bool b = in_band(j);
     r[0] = b ? in.x[j] : far, r[1] = b ? in.y[j] : far, r[2] = b ? in.z[j] : far, r[3] = b ? in.kappa[j] : Real(0);
   });
@@ -373,8 +382,8 @@ void curvature_extension_run(const CurvatureExtensionStage::In& in, const Curvat
   const B rc2(Real(rc * rc)), zero(Real(0));
   const double w0 = double(ker.W(zero).get(0));
 
-#pragma omp parallel for schedule(dynamic, row_chunk)
-  for (Index i = 0; i < list.n_rows; ++i) {
+#pragma omp parallel num_threads(rows_c2.threads())
+  for (const Index i : RowClaims(rows_c2)) {
     if (!in_F(i)) {
       out.kappa_F[i] = 0;
       continue;

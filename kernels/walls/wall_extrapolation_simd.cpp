@@ -12,13 +12,15 @@ namespace {
 
 constexpr int stride = 8;
 RecordBuffer records;
+RowSchedule rows;
 
 template <KernelKind K>
 void run(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out& out, const PairListView& list,
          const WallExtrapolationStage::Params& p) {
   constexpr auto fluid = static_cast<std::int32_t>(Kind::fluid);
   Real* rec = records.get(list, stride);
-  records.pack_all([&](Index j, Real* r) {
+  rows.plan(list);
+  records.pack_all(rows, [&](Index j, Real* r) {
     r[0] = in.x[j], r[1] = in.y[j], r[2] = in.z[j], r[3] = in.kind[j] == fluid ? in.rho[j] : Real(0);
     r[4] = in.vx[j], r[5] = in.vy[j], r[6] = in.vz[j], r[7] = in.p[j];
   });
@@ -29,8 +31,8 @@ void run(const WallExtrapolationStage::In& in, const WallExtrapolationStage::Out
   // carry g too but drop out: their ρ_f is 0 and their W is masked.
   const B bx(Real(p.body.g[0])), by(Real(p.body.g[1])), bz0(Real(p.body.g[2])), z_min(Real(p.body.z_min)),
       a_z(Real(p.body.a_z));
-#pragma omp parallel for schedule(dynamic, row_chunk)
-  for (Index w = 0; w < list.n_rows; ++w) {
+#pragma omp parallel num_threads(rows.threads())
+  for (const Index w : RowClaims(rows)) {
     if (in.kind[w] == fluid) continue;
     const B xw(in.x[w]), yw(in.y[w]), zw(in.z[w]);
     B sw = zero, sp = zero, svx = zero, svy = zero, svz = zero, nf = zero;
