@@ -19,7 +19,11 @@ constexpr Index bound_align = 8;
 
 }  // namespace
 
-void RowSchedule::plan(const PairListView& list) {
+void RowSchedule::plan(const PairListView& list) { plan(list.n_rows, list.offsets); }
+
+void RowSchedule::plan(Index n_rows) { plan(n_rows, nullptr); }
+
+void RowSchedule::plan(Index n_rows, const Index* offsets) {
   const int threads = omp_in_parallel() ? 1 : std::max(1, omp_get_max_threads());
   if (threads != threads_ || split_.size() != std::size_t(threads) + 1) {
     threads_ = threads;
@@ -31,8 +35,8 @@ void RowSchedule::plan(const PairListView& list) {
   } else {
     update_split();  // with the previous call's work (none: no change)
   }
-  n_rows_ = list.n_rows;
-  offsets_ = list.offsets;
+  n_rows_ = n_rows;
+  offsets_ = offsets;
   bound_.front() = 0;
   bound_.back() = n_rows_;
   const double total = work_of(0, n_rows_);
@@ -56,7 +60,7 @@ void RowSchedule::plan(const PairListView& list) {
 }
 
 double RowSchedule::work_of(Index a, Index b) const {
-  return double(offsets_[b] - offsets_[a]) + work_per_row * double(b - a);
+  return (offsets_ ? double(offsets_[b] - offsets_[a]) : 0.0) + work_per_row * double(b - a);
 }
 
 Index RowSchedule::begin(int t) const { return bound_[std::size_t(t)]; }

@@ -46,6 +46,8 @@ class RowSchedule {
   /// updated first with what the threads of the previous call did, or equal work shares on the
   /// first call and when the thread count changed.
   void plan(const PairListView& list);
+  /// The same for n_rows rows of equal work (per-particle loops).
+  void plan(Index n_rows);
   /// Threads of this call: the team to start for its rows (1 inside an active parallel region).
   int threads() const { return threads_; }
   /// The planned range of thread t, t < threads(): rows [begin(t), begin(t + 1)).
@@ -66,6 +68,7 @@ class RowSchedule {
   /// rows, halving down to min_claim as the range runs out, so the threads finish within a few
   /// rows of each other.
   bool claim(int v, bool own, Index& a, Index& b, double& work);
+  void plan(Index n_rows, const Index* offsets);
   void record(int t, double work);
   /// The split moves towards the one under which each thread would have done just the work it
   /// did in the previous call (read in plan(), after that call's team joined).
@@ -74,7 +77,7 @@ class RowSchedule {
 
   int threads_ = 1;
   Index n_rows_ = 0;
-  const Index* offsets_ = nullptr;
+  const Index* offsets_ = nullptr;  // null: rows of equal work
   std::vector<double> split_;  // threads_ + 1 cumulative work fractions, 0 … 1
   std::vector<Index> bound_;   // threads_ + 1 row bounds of this call
   std::unique_ptr<Range[]> ranges_;

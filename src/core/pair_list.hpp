@@ -141,10 +141,12 @@ struct PairListBuffer {
 /// OpenMP chunk of the row loops. The references deal rows out round-robin (schedule(static,
 /// row_chunk)), so that threads get equal shares of fluid and wall rows, whose costs differ by
 /// stage (with plain static halves of a Morton-ordered dam break one thread held ~80 % of the
-/// fluid rows; perf/README.md "OpenMP"). The SIMD stages and the list passes take chunks on demand
-/// (schedule(dynamic, row_chunk)): on a shared node a thread whose core is also running something
-/// else otherwise holds the others at the barrier (perf/README.md, session 5). Rows are
-/// independent: the schedule does not change any result (bitwise-equal restarts).
+/// fluid rows; perf/README.md "OpenMP"). The SIMD stages give each thread one contiguous range of
+/// rows and let a thread that is done early take chunks of this size from its neighbour's
+/// (kernels/common/row_schedule.hpp): a thread then reads mostly what it wrote itself, and on a
+/// shared node a thread whose core is also running something else does not hold the others at
+/// the barrier (perf/README.md, session 5). Rows are independent: the schedule does not change
+/// any result (bitwise-equal restarts).
 inline constexpr int row_chunk = 256;
 
 }  // namespace jetsph

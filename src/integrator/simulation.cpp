@@ -303,8 +303,9 @@ void Simulation::compute_forces() {
     Real* p = s.p();
     const auto& eos = model_.eos;
     const double norm = model_.density_norm;
-#pragma omp parallel for schedule(static, row_chunk)  // fluid rows only: deal them out evenly
-    for (Index i = 0; i < n; ++i) {
+    particle_rows_.plan(n);
+#pragma omp parallel num_threads(particle_rows_.threads())
+    for (const Index i : kernels::RowClaims(particle_rows_)) {
       if (kind[i] != kFluid) continue;
       rho[i] = drho ? rho[i] + half * drho[i] : Real(double(corr[i]) * m[i] * wsum[i] / norm);
       p[i] = Real(eos.pressure(rho[i]));
@@ -323,8 +324,9 @@ void Simulation::compute_forces() {
                       {a.x, a.y, a.z}, search_->list(), {model_.kernel, model_.h, model_.mu, model_.alpha, model_.eos.cs, model_.stress, model_.dx},
                       model_.kernels);
     const BodyAcceleration& body = ctx.body;
-#pragma omp parallel for schedule(static)
-    for (Index i = 0; i < n; ++i) {
+    particle_rows_.plan(n);
+#pragma omp parallel num_threads(particle_rows_.threads())
+    for (const Index i : kernels::RowClaims(particle_rows_)) {
       if (kind[i] != kFluid) continue;
       Real bx, by, bz;
       body.at(true, r.z[i], bx, by, bz);
@@ -473,8 +475,9 @@ void Simulation::step() {
   Real* rho = s.rho();
   {
     ScopedTimer t(timers_, timers_.id("kick_drift"));
-#pragma omp parallel for schedule(static)
-    for (Index i = 0; i < n; ++i) {
+    particle_rows_.plan(n);
+#pragma omp parallel num_threads(particle_rows_.threads())
+    for (const Index i : kernels::RowClaims(particle_rows_)) {
       if (kind[i] == kWall) continue;
       if (kind[i] == kFluid) {  // E32: first kick; buffer velocities are prescribed
         v.x[i] += half * a.x[i];
@@ -511,8 +514,9 @@ void Simulation::step() {
     const Index n1 = s.n_local();
     const auto v1 = s.v(), a1 = s.a();
     const std::int32_t* kind1 = s.kind();
-#pragma omp parallel for schedule(static)
-    for (Index i = 0; i < n1; ++i) {
+    particle_rows_.plan(n1);
+#pragma omp parallel num_threads(particle_rows_.threads())
+    for (const Index i : kernels::RowClaims(particle_rows_)) {
       if (kind1[i] != kFluid) continue;
       v1.x[i] += half * a1.x[i];  // E32: second kick
       v1.y[i] += half * a1.y[i];

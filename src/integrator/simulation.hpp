@@ -15,6 +15,7 @@
 #include "core/timers.hpp"
 #include "decomp/decomposition.hpp"
 #include "integrator/observer.hpp"
+#include "kernels/common/row_schedule.hpp"
 #include "neighbours/neighbour_search.hpp"
 #include "particles/particle_store.hpp"
 #include "physics/effect.hpp"
@@ -157,6 +158,10 @@ class Simulation {
   std::vector<io::Checkpointable*> checkpointables_;
   bool walls_on_ = false;
   double body_max_ = 0;  // Σ of the effects' largest body accelerations [m s^-2]
+  // The per-particle loops of the step (kicks, drift, EOS, body force) on contiguous ranges of the
+  // rows, like the SIMD stages (row_schedule.hpp): each thread updates the particles whose pair
+  // rows it computed, instead of static halves that cross the stages' ranges.
+  kernels::RowSchedule particle_rows_;
 };
 
 }  // namespace jetsph::integrator
