@@ -1,8 +1,8 @@
 /// @file row_schedule.hpp
-/// How the SIMD stages deal their rows to the OpenMP threads: each thread owns one contiguous
-/// range of the (space-filling-curve ordered) rows, the same range in the stage's record packing
-/// and in its pair loop, and a thread that finishes its range early takes rows from the end of
-/// its neighbour's range that lies next to its own. The split between the ranges follows what the
+/// How the SIMD stages (and the integrator's per-particle loops) deal their rows to the OpenMP
+/// threads: each thread owns one contiguous range of the (space-filling-curve ordered) rows, the
+/// same range in the stage's record packing and in its pair loop, and a thread that finishes its
+/// range early takes rows from the end of its neighbour's range that lies next to its own. The split between the ranges follows what the
 /// threads actually did: after each call it moves towards the split under which every thread would
 /// have done the rows it did (own rows plus taken ones, in work units), so the rows taken shrink to
 /// the step-to-step jitter and each thread keeps reading what it wrote itself.
@@ -95,8 +95,8 @@ class RowSchedule {
 /// are left; a team smaller than asked for (OpenMP may give fewer threads) still covers every
 /// range. The loop body stays in the stage's own function: handed to the schedule as a lambda,
 /// the colour/matrix pass compiled 1.75× slower. Claims are out of line (row_schedule.cpp, base
-/// flags), so no inline code compiled with an architecture's flags is shared between the
-/// per-architecture translation units; the iterator only counts rows.
+/// flags); the inline iterator, instantiated in every architecture's translation unit, only
+/// counts and compares row indices.
 class RowClaims {
  public:
   explicit RowClaims(RowSchedule& rows);
