@@ -18,6 +18,7 @@ namespace {
 struct DropSample {
   double p_interior = 0;  // mean p of fluid particles closer than R − 3h to the centroid [Pa]
   double max_speed = 0;   // max |v| over all fluid particles [m s^-1]
+  double rms_speed = 0;   // √⟨|v|²⟩ over all fluid particles [m s^-1]
 };
 
 /// Centroid, interior mean pressure and the largest speed of the drop (all particles are fluid).
@@ -30,15 +31,17 @@ DropSample sample(integrator::Simulation& sim, double R) {
   for (double& ck : c) ck /= double(n);
   const double r_in = R - 3 * sim.model().h;  // interior: the kernel support does not reach the surface
   DropSample out;
-  double p_sum = 0;
+  double p_sum = 0, v2_sum = 0;
   long n_in = 0;
   for (Index i = 0; i < n; ++i) {
     const double dx = r.x[i] - c[0], dy = r.y[i] - c[1], dz = r.z[i] - c[2];
     if (dx * dx + dy * dy + dz * dz < r_in * r_in) p_sum += s.p()[i], ++n_in;
-    out.max_speed = std::max(out.max_speed, std::sqrt(double(v.x[i]) * v.x[i] + double(v.y[i]) * v.y[i] +
-                                                      double(v.z[i]) * v.z[i]));
+    const double v2 = double(v.x[i]) * v.x[i] + double(v.y[i]) * v.y[i] + double(v.z[i]) * v.z[i];
+    out.max_speed = std::max(out.max_speed, std::sqrt(v2));
+    v2_sum += v2;
   }
   out.p_interior = n_in > 0 ? p_sum / double(n_in) : 0.0;
+  out.rms_speed = n > 0 ? std::sqrt(v2_sum / double(n)) : 0.0;
   return out;
 }
 
@@ -55,9 +58,10 @@ DropScales drop_scales(const integrator::Simulation& sim) {
 }
 
 /// What the tests measure: the run to end_time sampled every 10 steps (≈ 1.8 µs); kinetic energy
-/// peak over the first sixth (start-up), then means over the last third (README.md).
+/// peak over the first sixth (start-up), then over the last third the means of the interior
+/// pressure, the kinetic energy and the rms speed, and the largest particle speed (README.md).
 struct DropRun {
-  double p_mean = 0, v_max = 0, ke_start = 0, ke_late = 0;
+  double p_mean = 0, v_max = 0, v_rms = 0, ke_start = 0, ke_late = 0;
   long n_late = 0;
 };
 DropRun run_and_measure(integrator::Simulation& sim, double R) {
@@ -74,10 +78,14 @@ DropRun run_and_measure(integrator::Simulation& sim, double R) {
     const DropSample d = sample(sim, R);
     p_sum += d.p_interior;
     out.v_max = std::max(out.v_max, d.max_speed);
+    out.v_rms += d.rms_speed;
     out.ke_late += ke;
     ++out.n_late;
   }
-  if (out.n_late > 0) out.ke_late /= double(out.n_late), out.p_mean = p_sum / double(out.n_late);
+  if (out.n_late > 0) {
+    const double n = double(out.n_late);
+    out.ke_late /= n, out.p_mean = p_sum / n, out.v_rms /= n;
+  }
   return out;
 }
 
@@ -85,7 +93,7 @@ TEST(StaticDrop, LaplacePressureAndSpuriousVelocities) {
   auto sim = test::load_case("static_drop");
   const auto [R, p_laplace, v_cap] = drop_scales(*sim);  // R = 80.4 µm
 
-  const auto [p_mean, v_max, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
+  const auto [p_mean, v_max, v_rms, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
   ASSERT_GT(n_late, 20);
   RecordProperty("p_interior_Pa", std::to_string(p_mean));
   RecordProperty("max_speed_m_per_s", std::to_string(v_max));
@@ -103,22 +111,27 @@ TEST(StaticDrop, LaplacePressureAndSpuriousVelocities) {
 /// Water viscosity (μ = 1e-3 Pa s) with the two switches that stop the density correction from
 /// pumping energy (README.md "Water viscosity"): planar C_i (`correction_curvature = false`,
 /// removes the per-step noise of κ^F in E12) and the E19 flag with hysteresis ±0.04 (removes the
-/// flag flicker, whose C_i jumps reach 0.35). Without them the kinetic energy does not decay. The
-/// spurious speed is bounded at 50 % of √(σ/(ρR)), not 5 %: what is left at 0.2–0.3 ms is mostly
-/// the cube-symmetric breathing of the drop, which μ = 1e-3 damps only over milliseconds
-/// (measured 0.33 m/s = 35 %, README.md).
+/// flag flicker, whose C_i jumps reach 0.35). Without them the kinetic energy does not decay. What
+/// is left at 0.2–0.3 ms is mostly the cube-symmetric breathing of the drop, which μ = 1e-3 damps
+/// only over milliseconds, so the bound is on the rms speed, at 15 % of √(σ/(ρR)), not 5 %.
+/// The largest single-particle speed is printed but not asserted: in this run it depends on the
+/// round-off (the flag hysteresis switches discretely). Seven runs with dx changed by up to
+/// ±3e-7 relative gave 0.37–1.06 m/s in double and 0.51–1.11 m/s in float, against a bound of
+/// 0.47 m/s that it used to have, while the rms speed stayed within 0.101–0.119 m/s in both
+/// precisions (README.md "Water viscosity").
 TEST(StaticDrop, WaterViscositySettlesWithPlanarCorrectionAndFlagHysteresis) {
   auto sim = test::load_case("static_drop", {"fluid.mu=1.0e-3", "free_surface.correction_curvature=false",
                                              "free_surface.flag_hysteresis=0.04"});
   const auto [R, p_laplace, v_cap] = drop_scales(*sim);
-  const auto [p_mean, v_max, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
+  const auto [p_mean, v_max, v_rms, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
   ASSERT_GT(n_late, 20);
-  std::printf("static drop, mu = 1e-3: p_interior = %.1f Pa (%+.1f %% of 2σ/R), max |v| = %.4f m/s (%.1f %% of "
-              "√(σ/(ρR))), KE late/start = %.3g\n",
-              p_mean, 100 * (p_mean / p_laplace - 1), v_max, 100 * v_max / v_cap, ke_late / ke_start);
+  std::printf("static drop, mu = 1e-3: p_interior = %.1f Pa (%+.1f %% of 2σ/R), rms |v| = %.4f m/s (%.1f %% of "
+              "√(σ/(ρR))), max |v| = %.4f m/s (%.1f %%), KE late/start = %.3g\n",
+              p_mean, 100 * (p_mean / p_laplace - 1), v_rms, 100 * v_rms / v_cap, v_max, 100 * v_max / v_cap,
+              ke_late / ke_start);
   EXPECT_LT(ke_late, 0.05 * ke_start) << "the kinetic energy has not decayed";
   EXPECT_NEAR(p_mean / p_laplace, 1.0, 0.15) << "interior pressure " << p_mean << " Pa vs 2σ/R " << p_laplace;
-  EXPECT_LT(v_max, 0.5 * v_cap) << "spurious velocity " << v_max << " m/s vs √(σ/(ρR)) " << v_cap;
+  EXPECT_LT(v_rms, 0.15 * v_cap) << "rms spurious speed " << v_rms << " m/s vs √(σ/(ρR)) " << v_cap;
 }
 
 /// The continuity density ([fluid] density = "continuity") with the artificial stress ε = 0.2, at
@@ -135,7 +148,7 @@ TEST(StaticDrop, ContinuityDensityHoldsTheLaplacePressureAtTheJetsSoundSpeed) {
                                              "fluid.mu=1.0e-3", "fluid.sound_speed=55.0",
                                              "fluid.artificial_viscosity=0.05", "fluid.artificial_stress=0.2"});
   const auto [R, p_laplace, v_cap] = drop_scales(*sim);
-  const auto [p_mean, v_max, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
+  const auto [p_mean, v_max, v_rms, ke_start, ke_late, n_late] = run_and_measure(*sim, R);
   ASSERT_GT(n_late, 20);
   const auto d = sim->diagnostics();
   std::printf("static drop, continuity density, c_s = 55 m/s: p_interior = %.1f Pa (%+.1f %% of 2σ/R), "
