@@ -1,6 +1,7 @@
 /// @file row_schedule.cpp
-/// RowSchedule's planning, claims and split update (row_schedule.hpp). Compiled once, with the
-/// base flags, into jetsph_kernels; the per-architecture stages instantiate only run().
+/// RowSchedule's planning, claims and split update, and RowClaims' walk over the ranges
+/// (row_schedule.hpp). Compiled once, with the base flags, into jetsph_kernels; the
+/// per-architecture stages inline only RowClaims' iterator.
 #include "kernels/common/row_schedule.hpp"
 
 #include <algorithm>

@@ -2,10 +2,11 @@
 /// How the SIMD stages (and the integrator's per-particle loops) deal their rows to the OpenMP
 /// threads: each thread owns one contiguous range of the (space-filling-curve ordered) rows, the
 /// same range in the stage's record packing and in its pair loop, and a thread that finishes its
-/// range early takes rows from the end of its neighbour's range that lies next to its own. The split between the ranges follows what the
-/// threads actually did: after each call it moves towards the split under which every thread would
-/// have done the rows it did (own rows plus taken ones, in work units), so the rows taken shrink to
-/// the step-to-step jitter and each thread keeps reading what it wrote itself.
+/// range early takes rows from the end of its neighbour's range that lies next to its own. The
+/// split between the ranges follows what the threads actually did: after each call it moves
+/// towards the split under which every thread would have done the rows it did (own rows plus
+/// taken ones, in work units), so the rows taken shrink to the step-to-step jitter and each thread
+/// keeps reading what it wrote itself.
 ///
 /// Why (perf/README.md, "Rows that stay on their thread"): with chunks dealt on demand
 /// (`schedule(dynamic)`) about half of the rows a thread computes were packed and last written by
