@@ -290,16 +290,12 @@ class RecordBuffer {
   void pack_all(const RowSchedule& rows, Pack&& pack) const {
     const int T = rows.threads();
     const Index n_rows = rows.begin(T);
-    if (T == 1) {
-      for (Index j = 0; j < n_index_; ++j) call(pack, j);
-    } else {
 #pragma omp parallel num_threads(T)
-      {
-        for (int t = omp_get_thread_num(); t < T; t += omp_get_num_threads())
-          for (Index j = rows.begin(t); j < rows.begin(t + 1); ++j) call(pack, j);
+    {
+      for (int t = omp_get_thread_num(); t < T; t += omp_get_num_threads())
+        for (Index j = rows.begin(t); j < rows.begin(t + 1); ++j) call(pack, j);
 #pragma omp for schedule(static) nowait
-        for (Index j = n_rows; j < n_index_; ++j) call(pack, j);
-      }
+      for (Index j = n_rows; j < n_index_; ++j) call(pack, j);
     }
     fill_pads();
   }

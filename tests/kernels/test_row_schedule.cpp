@@ -45,22 +45,26 @@ struct Threads {
   ~Threads() { omp_set_num_threads(saved); }
 };
 
-/// One call: visits[i] += 1 for every row the team hands out; returns the thread that did row i.
+/// Busy-waits `us` microseconds (a row that costs time).
+void spin(double us) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() < us) {
+  }
+}
+
+/// One call: visits[i] += 1 for every row the team hands out, each row costing spin_us[t]
+/// microseconds on thread t (0 past the end); returns the thread that did row i.
 std::vector<int> run_once(RowSchedule& rows, const PairListView& list, std::vector<std::atomic<int>>& visits,
-                          double spin_us_thread1 = 0) {
+                          const std::vector<double>& spin_us = {}) {
   std::vector<int> owner(std::size_t(list.n_rows), -1);
   rows.plan(list);
 #pragma omp parallel num_threads(rows.threads())
   for (const Index i : RowClaims(rows)) {
-      visits[std::size_t(i)].fetch_add(1, std::memory_order_relaxed);
-      owner[std::size_t(i)] = omp_get_thread_num();
-      if (spin_us_thread1 > 0 && omp_get_thread_num() == 1) {  // a slow second thread
-        const auto t0 = std::chrono::steady_clock::now();
-        while (std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() <
-               spin_us_thread1) {
-        }
-      }
-    }
+    const int t = omp_get_thread_num();
+    visits[std::size_t(i)].fetch_add(1, std::memory_order_relaxed);
+    owner[std::size_t(i)] = t;
+    if (std::size_t(t) < spin_us.size() && spin_us[std::size_t(t)] > 0) spin(spin_us[std::size_t(t)]);
+  }
   return owner;
 }
 
@@ -113,7 +117,7 @@ TEST(RowSchedule, SplitFollowsTheWorkDone) {
   RowSchedule rows;
   for (int call = 0; call < 12; ++call) {
     std::vector<std::atomic<int>> visits(4000);
-    run_once(rows, list, visits, 20.0);
+    run_once(rows, list, visits, {0.0, 20.0});
     for (Index i = 0; i < 4000; ++i) ASSERT_EQ(visits[std::size_t(i)].load(), 1);
   }
   rows.plan(list);
@@ -133,15 +137,7 @@ TEST(RowSchedule, OwnersKeepTheirRangesWhenBalanced) {
   Index best = 0;
   for (int call = 0; call < 3; ++call) {
     for (auto& v : visits) v = 0;
-    std::vector<int> owner(10000, -1);
-    rows.plan(list);
-#pragma omp parallel num_threads(rows.threads())
-    for (const Index i : RowClaims(rows)) {
-        owner[std::size_t(i)] = omp_get_thread_num();
-        const auto t0 = std::chrono::steady_clock::now();
-        while (std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() < 1.0) {
-        }
-      }
+    const auto owner = run_once(rows, list, visits, {1.0, 1.0});
     Index own = 0;
     for (int t = 0; t < 2; ++t)
       for (Index i = rows.begin(t); i < rows.begin(t + 1); ++i) own += owner[std::size_t(i)] == t;
