@@ -289,6 +289,23 @@ DropletTracker::State DropletTracker::state() const {
   return {tracks_, measurements_, t_prev_, t_b_, t_b_lower_, next_serial_, born_below_};
 }
 
+void DropletTracker::measure(Track& tr, const Component& comp, double t, double t_cross, double v_z_centroid) {
+  tr.measured = true;
+  Measurement ms;
+  ms.serial = tr.serial;
+  ms.t = t;
+  ms.t_cross = t_cross;
+  ms.n = comp.n;
+  ms.d_v = comp.d_v;
+  ms.d_box = comp.d_box;
+  ms.satellite = diameter(comp, p_.measure) < p_.satellite_diameter;
+  ms.centroid = comp.centroid;
+  ms.velocity = comp.velocity;
+  ms.v_z_centroid = v_z_centroid;
+  ms.t_born = tr.t_born;
+  measurements_.push_back(ms);
+}
+
 void DropletTracker::update(double t, const DropletCensus& census) {
   if (t_prev_ && !(t > *t_prev_))
     throw std::invalid_argument("DropletTracker::update: times must increase");
@@ -345,11 +362,17 @@ void DropletTracker::update(double t, const DropletCensus& census) {
     tr.ids = comp.ids;
     tr.centroid = comp.centroid;
     const bool inherits = best[k] >= 0 && heir[static_cast<std::size_t>(best[k])] == static_cast<Index>(k);
+    const double z1 = comp.centroid.z;
     if (!inherits) {
       tr.serial = next_serial_++;
       tr.t_born = t;
-      tr.born_below = comp.centroid.z <= p_.z_station;
-      if (tr.born_below) ++born_below_;
+      tr.born_below = z1 <= p_.z_station;
+      // Pinched off past the station (new: no predecessor; not the first census): measure now.
+      if (!tr.born_below || best[k] >= 0 || !t_prev_) continue;
+      ++born_below_;
+      const double v_z = comp.velocity ? comp.velocity->z : 0.0;
+      const double t_cross = v_z < 0 ? t + (p_.z_station - z1) / v_z : t;  // z1 < z_station, v_z < 0
+      measure(tr, comp, t, t_cross, v_z);
       continue;
     }
     const Track& prev = tracks_[static_cast<std::size_t>(best[k])];
@@ -357,22 +380,9 @@ void DropletTracker::update(double t, const DropletCensus& census) {
     tr.t_born = prev.t_born;
     tr.measured = prev.measured;
     tr.born_below = prev.born_below;
-    const double z0 = prev.centroid.z, z1 = comp.centroid.z;
+    const double z0 = prev.centroid.z;
     if (tr.measured || tr.born_below || !(z0 > p_.z_station && z1 <= p_.z_station)) continue;
-    tr.measured = true;
-    Measurement ms;
-    ms.serial = tr.serial;
-    ms.t = t;
-    ms.t_cross = *t_prev_ + (t - *t_prev_) * (z0 - p_.z_station) / (z0 - z1);
-    ms.n = comp.n;
-    ms.d_v = comp.d_v;
-    ms.d_box = comp.d_box;
-    ms.satellite = diameter(comp, p_.measure) < p_.satellite_diameter;
-    ms.centroid = comp.centroid;
-    ms.velocity = comp.velocity;
-    ms.v_z_centroid = (z1 - z0) / (t - *t_prev_);
-    ms.t_born = tr.t_born;
-    measurements_.push_back(ms);
+    measure(tr, comp, t, *t_prev_ + (t - *t_prev_) * (z0 - p_.z_station) / (z0 - z1), (z1 - z0) / (t - *t_prev_));
   }
   tracks_ = std::move(next);
   t_prev_ = t;

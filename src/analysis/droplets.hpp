@@ -110,8 +110,16 @@ DropletCensus find_droplets(const ParticleInput& in, const DropletParams& params
 /// holds most of the parent's ids, the other fragments are new drops. A drop that shares no id with
 /// a previous drop (it just left the nozzle component, or came from flying particles) is new.
 /// A drop is measured when its centroid z was > z_station at the previous census and is
-/// ≤ z_station now; a drop first seen below the station is never measured (count: born_below).
-/// The station should therefore lie below the break-up length (§11: z = −(⟨L_b⟩ + 5D)).
+/// ≤ z_station now. A drop that is new at a census (it shares no id with a drop of the previous
+/// census: it just pinched off the column, or gathered from flying particles) and whose centroid is
+/// already below the station is measured at that census instead (count: born_below): the column
+/// reached past the station, and the liquid of that wavelength would otherwise never be counted.
+/// Its crossing time is extrapolated back along its mean velocity, t − (z_station − z)/|v_z| (the
+/// liquid crossed the station while still attached; t itself without velocities or when v_z ≥ 0).
+/// Not measured below the station: fragments that split off another drop (their liquid belongs
+/// to the parent, measured or still to cross) and drops present at the tracker's first census
+/// (their birth is unknown: start-up drops). The station should still lie below the break-up
+/// length (§11: z = −(⟨L_b⟩ + 5D)): a drop measured at birth is measured in its pinch-off shape.
 ///
 /// Break-up time t_b: the first census time t ≥ t_exclude with a component of N ≥ n_min that is
 /// not nozzle-connected; it lies in (previous census time, t_b].
@@ -133,8 +141,10 @@ class DropletTracker {
     bool satellite = false;        // diameter(measure) < satellite_diameter
     Vec3 centroid;                 // [m]
     std::optional<Vec3> velocity;  // mean particle velocity, when the census had velocities [m s^-1]
-    double v_z_centroid = 0;       // centroid displacement / census interval [m s^-1]
+    double v_z_centroid = 0;       // centroid displacement / census interval (born below: velocity z or 0) [m s^-1]
     double t_born = 0;             // first census that saw the drop (filter the start-up) [s]
+    /// Pinched off below the station and measured at its first census (t == t_born).
+    bool born_below() const { return t == t_born; }
   };
   struct Track {
     std::int64_t serial = 0;
@@ -142,7 +152,7 @@ class DropletTracker {
     Vec3 centroid;                // [m]
     double t_born = 0;            // first census time of the serial [s]
     bool measured = false;
-    bool born_below = false;      // first seen below the station: never measured
+    bool born_below = false;      // first seen below the station (measured then, if new)
   };
 
   /// Everything update() carries from one census to the next: with the Params, a tracker
@@ -172,9 +182,13 @@ class DropletTracker {
   /// Census time before t_b (−∞ when t_b came at the first census): t_b is resolved to this interval.
   double breakup_time_lower() const { return t_b_lower_; }
   std::int64_t drops_seen() const { return next_serial_; }
+  /// Drops measured at their first census, below the station.
   std::int64_t born_below() const { return born_below_; }
 
  private:
+  /// Records tr's measurement at census time t (tr.measured = true).
+  void measure(Track& tr, const Component& comp, double t, double t_cross, double v_z_centroid);
+
   Params p_;
   std::vector<Track> tracks_;
   std::vector<Measurement> measurements_;

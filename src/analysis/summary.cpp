@@ -218,6 +218,7 @@ Summary make_summary(const RunInfo& run, const JetMonitor* mon, const std::optio
       ++s.excluded;
       continue;
     }
+    if (m.born_below()) ++s.born_below;
     if (m.satellite) {
       ++s.satellite_count;
       continue;
@@ -399,6 +400,7 @@ std::string to_json(const Summary& s) {
     out.push_back({"droplets",
                    {{"measured_count", jint(s.measured)},
                     {"excluded_count", jint(s.excluded)},
+                    {"born_below_count", jint(s.born_below)},
                     {"main_count", jint(s.main_count)},
                     {"satellite_count", jint(s.satellite_count)},
                     {"mean_diameter_um", jnum(s.mean_d * um)},
@@ -456,6 +458,7 @@ std::string to_markdown(const Summary& s) {
         "## Droplets (measured once at z = {} mm{}, after t_exclude = {} ms)\n\n"
         "| quantity | value |\n|---|---|\n"
         "| drops measured / excluded (start-up) | {} / {} |\n"
+        "| counted drops that pinched off below the station (measured at birth) | {} |\n"
         "| main drops, satellites ({} < {} µm) | {}, {} |\n"
         "| mean diameter ({}) ± 95 % interval | {} ± {} µm (s = {} µm) |\n"
         "| mean D_V, mean D_box | {} µm, {} µm |\n"
@@ -464,7 +467,7 @@ std::string to_markdown(const Summary& s) {
         "| paper (Table 2 at this f) | {} µm ± {} (error {} %) |\n"
         "| main-drop spacing at the station vs 1/F | {} µs ({} %) |\n\n",
         md(s.station_z * 1e3), s.station_auto ? (s.station_clamped ? ", auto, clamped above the outlet" : ", auto") : "",
-        md(s.t_exclude * 1e3), s.measured, s.excluded, s.diameter_measure == "box" ? "D_box" : "D_V",
+        md(s.t_exclude * 1e3), s.measured, s.excluded, s.born_below, s.diameter_measure == "box" ? "D_box" : "D_V",
         md(s.satellite_diameter * um), s.main_count, s.satellite_count,
         s.diameter_measure, md(s.mean_d * um, "{:.1f}"), md(s.ci95 * um, "{:.1f}"), md(s.std_d * um, "{:.1f}"),
         md(s.mean_dv * um, "{:.1f}"), md(s.mean_dbox * um, "{:.1f}"), md(s.flow_rate), md(s.d_theory * um, "{:.1f}"),

@@ -107,6 +107,7 @@ struct Summary {
   std::string diameter_measure;  // "volume" or "box"
   // droplets (counted drops: detached after the start-up, measured once at the station)
   long long measured = 0, excluded = 0, main_count = 0, satellite_count = 0;
+  long long born_below = 0;  // counted drops that pinched off below the station (measured at birth)
   double mean_d = 0, std_d = 0, ci95 = 0;  // of the chosen measure, main drops [m]
   double mean_dv = 0, mean_dbox = 0;       // [m]
   double rel_error_pct = 0;                // |D − D_E37| / D_E37 [%]

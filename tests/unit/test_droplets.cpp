@@ -543,15 +543,56 @@ TEST(DropletTracker, BreakupTimeIsTheFirstDetachedDrop) {
   EXPECT_DOUBLE_EQ(*late.breakup_time(), 3e-6);
 }
 
-TEST(DropletTracker, DropBornBelowTheStationIsNotMeasured) {
+// The column reaches past the station and its tip pinches off there (cases/jet/README.md: a column
+// that grows past the auto station lost those drops). The new drop is measured at that census, its
+// crossing extrapolated back along its velocity; a drop alive below the station at the tracker's
+// first census (start-up) and a fragment that later splits off the measured drop are not.
+TEST(DropletTracker, DropPinchedOffBelowTheStationIsMeasuredAtBirth) {
+  const double z_station = -40 * dx, v = -5.0, dt = 1e-6;
+  auto census_at = [&](int stage, bool with_v) {
+    Cloud c;
+    nozzle_cylinder(c, 0, 60);                  // layers at z = −0.5 … −59.5 dx, 29 particles each
+    c.sphere({0, 0, -120 * dx}, 4 * dx);        // alive at the first census, below the station
+    for (std::size_t i = 0; i < c.z.size(); ++i) {
+      c.vz[i] = Real(v);
+      const double z0 = c.z[i];
+      if (z0 > -61 * dx && z0 < -50 * dx) c.z[i] = Real(z0 - (stage >= 1 ? 2 : 0) * dx);  // the tip: 10 layers
+      if (z0 > -61 * dx && z0 < -55 * dx && stage >= 2) c.z[i] = Real(c.z[i] - 2 * dx);   // its lower half
+    }
+    return find_droplets(c.input(with_v), params());
+  };
+  for (const bool with_v : {true, false}) {
+    DropletTracker tr({.z_station = z_station});
+    tr.update(0, census_at(0, with_v));
+    EXPECT_TRUE(tr.measurements().empty()) << "a drop of the first census measured below the station";
+    tr.update(dt, census_at(1, with_v));
+    ASSERT_EQ(tr.measurements().size(), 1u);
+    const auto& m = tr.measurements()[0];
+    EXPECT_EQ(m.n, 290);
+    EXPECT_TRUE(m.born_below());
+    EXPECT_EQ(m.t, dt);
+    EXPECT_NEAR(m.centroid.z, -57 * dx, stored_tol(1e-15, 120 * dx));
+    // The tip's centroid is 17 dx below the station at 5 m/s: it crossed 34 µs before (no velocity: t).
+    const double t_cross = with_v ? dt - 17 * dx / 5.0 : dt;
+    EXPECT_NEAR(m.t_cross, t_cross, stored_tol(1e-18, 120 * dx / 5.0));
+    EXPECT_EQ(tr.born_below(), 1);
+    // The measured drop splits into two halves of 145: the heir stays measured, the other is not new liquid.
+    tr.update(2 * dt, census_at(2, with_v));
+    EXPECT_EQ(tr.tracks().size(), 3u);
+    EXPECT_EQ(tr.measurements().size(), 1u);
+    EXPECT_EQ(tr.born_below(), 1);
+    EXPECT_EQ(tr.drops_seen(), 3);
+  }
+  // Crossing the station from above is not "born below".
   Cloud c;
-  c.sphere({0, 0, -100 * dx}, 4 * dx);
-  DropletTracker tr({.z_station = -50 * dx});
+  c.sphere({0, 0, -38 * dx}, 4 * dx);
+  DropletTracker tr({.z_station = z_station});
   tr.update(0, find_droplets(c.input(), params()));
-  c.translate(0, 0, -5 * dx);
-  tr.update(1, find_droplets(c.input(), params()));
-  EXPECT_TRUE(tr.measurements().empty());
-  EXPECT_EQ(tr.born_below(), 1);
+  c.translate(0, 0, -4 * dx);
+  tr.update(dt, find_droplets(c.input(), params()));
+  ASSERT_EQ(tr.measurements().size(), 1u);
+  EXPECT_FALSE(tr.measurements()[0].born_below());
+  EXPECT_EQ(tr.born_below(), 0);
 }
 
 // ---- statistics ------------------------------------------------------------------------------------
