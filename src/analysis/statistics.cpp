@@ -156,4 +156,15 @@ double dominant_period(std::span<const double> y, double dt) {
   return double(n) * dt / (double(peak) + delta);
 }
 
+double phase_coherence(std::span<const double> t, double f) {
+  if (t.empty()) return nan;
+  double c = 0, s = 0;
+  for (const double tk : t) {
+    const double phase = f * tk - std::floor(f * tk);  // reduced first: f t_k ~ 10–40 periods
+    c += std::cos(2 * std::numbers::pi * phase);
+    s += std::sin(2 * std::numbers::pi * phase);
+  }
+  return std::hypot(c, s) / double(t.size());
+}
+
 }  // namespace jetsph::analysis::stats

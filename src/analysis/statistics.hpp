@@ -1,8 +1,8 @@
 /// @file statistics.hpp
 /// Small statistics of the post-processing (physics.md §11): mean, sample standard deviation
 /// (n − 1), the 95 % Student-t confidence half-width t_{0.975,n−1} s/√n, the relative error
-/// |a − ref|/|ref|, and the dominant period of a uniformly sampled time series (L_b(t) oscillates
-/// with period 1/F, §11).
+/// |a − ref|/|ref|, the dominant period of a uniformly sampled time series (L_b(t) oscillates
+/// with period 1/F, §11) and the phase coherence of event times with the forcing.
 ///
 /// The t quantile is computed, not looked up: the Student-t CDF is written through the regularised
 /// incomplete beta function I_x(a, b) (continued fraction, modified Lentz), and the quantile is the
@@ -43,5 +43,11 @@ double relative_error(double a, double ref);
 /// 10+ periods to get ~1 %.
 inline constexpr double constant_tolerance = 1e-5;
 double dominant_period(std::span<const double> y, double dt);
+
+/// Phase coherence of event times t_k with a forcing of frequency f: R = |(1/n) Σ e^{2πi f t_k}|
+/// (the mean resultant length of the phases f t_k mod 1). R = 1 when every event comes at the same
+/// phase (locked to the forcing), R ~ 1/√n for phases at random (Rayleigh's test: P(R ≥ r) ≈
+/// e^{−n r²} without locking). NaN for no events.
+double phase_coherence(std::span<const double> t, double f);
 
 }  // namespace jetsph::analysis::stats

@@ -211,7 +211,7 @@ Summary make_summary(const RunInfo& run, const JetMonitor* mon, const std::optio
   s.diameter_measure = p.diameter == DiameterMeasure::box ? "box" : "volume";
 
   // Droplets: counted = born after the tracker's first census; satellites by the same measure as the mean.
-  std::vector<double> d, dv, dbox, t_cross;
+  std::vector<double> d, dv, dbox, t_cross, t_born;
   for (const auto& m : mon->measurements()) {
     ++s.measured;
     if (!mon->counted(m)) {
@@ -227,6 +227,7 @@ Summary make_summary(const RunInfo& run, const JetMonitor* mon, const std::optio
     dbox.push_back(m.d_box);
     d.push_back(diameter(m.d_v, m.d_box, p.diameter));
     t_cross.push_back(m.t_cross);
+    t_born.push_back(m.t_born);
   }
   s.main_count = static_cast<long long>(d.size());
   s.mean_d = stats::mean(d);
@@ -287,6 +288,8 @@ Summary make_summary(const RunInfo& run, const JetMonitor* mon, const std::optio
   s.vibration_period = j.frequency > 0 ? 1 / j.frequency : nan;
   s.period_rel_error_pct = 100 * stats::relative_error(s.period, s.vibration_period);
   s.train_period_rel_error_pct = 100 * stats::relative_error(s.train_period, s.vibration_period);
+  s.train_coherence = j.frequency > 0 ? stats::phase_coherence(t_cross, j.frequency) : nan;
+  s.pinch_coherence = j.frequency > 0 ? stats::phase_coherence(t_born, j.frequency) : nan;
   s.t_b = mon->breakup_time().value_or(nan);
   s.t_b_lower = mon->breakup_time_lower().value_or(nan);
 
@@ -411,7 +414,8 @@ std::string to_json(const Summary& s) {
                     {"diameter_rel_error_pct", jnum(s.rel_error_pct)},
                     {"paper_rel_error_pct", jnum(s.paper_rel_error_pct)},
                     {"train_period_s", jnum(s.train_period)},
-                    {"train_period_rel_error_pct", jnum(s.train_period_rel_error_pct)}}});
+                    {"train_period_rel_error_pct", jnum(s.train_period_rel_error_pct)},
+                    {"train_phase_coherence", jnum(s.train_coherence)}}});
     out.push_back({"theory",
                    {{"flow_rate_m3s", jnum(s.flow_rate)},
                     {"flow_rate_from_s", jnum(s.flow_rate_from)},
@@ -432,6 +436,7 @@ std::string to_json(const Summary& s) {
                     {"period_s", jnum(s.period)},
                     {"vibration_period_s", jnum(s.vibration_period)},
                     {"period_rel_error_pct", jnum(s.period_rel_error_pct)},
+                    {"pinch_phase_coherence", jnum(s.pinch_coherence)},
                     {"first_time_s", jnum(s.t_b)},
                     {"first_time_lower_s", jnum(s.t_b_lower)}}});
     out.push_back({"exit_flux", {{"modulation_rel", jnum(s.flux_modulation)}}});
@@ -465,7 +470,8 @@ std::string to_markdown(const Summary& s) {
         "| theory E37 with measured Q = {} m³/s | {} µm (error {} %) |\n"
         "| theory E37 with nominal Q = {} m³/s | {} µm |\n"
         "| paper (Table 2 at this f) | {} µm ± {} (error {} %) |\n"
-        "| main-drop spacing at the station vs 1/F | {} µs ({} %) |\n\n",
+        "| main-drop spacing at the station vs 1/F | {} µs ({} %) |\n"
+        "| phase coherence with F of the main drops' crossings (1: locked, ~1/√n: random) | {} |\n\n",
         md(s.station_z * 1e3), s.station_auto ? (s.station_clamped ? ", auto, clamped above the outlet" : ", auto") : "",
         md(s.t_exclude * 1e3), s.measured, s.excluded, s.born_below, s.diameter_measure == "box" ? "D_box" : "D_V",
         md(s.satellite_diameter * um), s.main_count, s.satellite_count,
@@ -473,17 +479,18 @@ std::string to_markdown(const Summary& s) {
         md(s.mean_dv * um, "{:.1f}"), md(s.mean_dbox * um, "{:.1f}"), md(s.flow_rate), md(s.d_theory * um, "{:.1f}"),
         md(s.rel_error_pct, "{:.2f}"), md(s.flow_rate_nominal), md(s.d_theory_nominal * um, "{:.1f}"),
         md(s.paper_d * um, "{:.1f}"), md(s.paper_std * um, "{:.1f}"), md(s.paper_rel_error_pct, "{:.2f}"),
-        md(s.train_period * 1e6, "{:.2f}"), md(s.train_period_rel_error_pct, "{:.2f}"));
+        md(s.train_period * 1e6, "{:.2f}"), md(s.train_period_rel_error_pct, "{:.2f}"), md(s.train_coherence, "{:.3f}"));
     o += fmt::format(
         "## Break-up\n\n| quantity | value |\n|---|---|\n"
         "| L_b/D mean ± s ({} samples after t_exclude) | {} ± {} |\n"
         "| E38 L/D, C0 = 2.6 / ln(D/dx) | {} / {} |\n"
         "| dominant period of L_b(t) vs 1/F | {} µs vs {} µs ({} %) |\n"
+        "| phase coherence with F of the main drops' pinch-offs (t_born) | {} |\n"
         "| first break-up t_b | {} ms (in ({}, {}] ms) |\n"
         "| exit-flux modulation ε at F | {} % |\n\n",
         s.ld_samples, md(s.ld_mean, "{:.2f}"), md(s.ld_std, "{:.2f}"), md(s.ld_theory_c0_2p6, "{:.2f}"),
         md(s.ld_theory_c0_ln, "{:.2f}"), md(s.period * 1e6, "{:.2f}"), md(s.vibration_period * 1e6, "{:.2f}"),
-        md(s.period_rel_error_pct, "{:.2f}"), md(s.t_b * 1e3, "{:.4f}"), md(s.t_b_lower * 1e3, "{:.4f}"),
+        md(s.period_rel_error_pct, "{:.2f}"), md(s.pinch_coherence, "{:.3f}"), md(s.t_b * 1e3, "{:.4f}"), md(s.t_b_lower * 1e3, "{:.4f}"),
         md(s.t_b * 1e3, "{:.4f}"), md(s.flux_modulation * 100, "{:.2f}"));
   }
   o += fmt::format(

@@ -115,6 +115,10 @@ struct Summary {
   // Mean spacing of the main drops' station crossings, (t_last − t_first)/(n − 1), against 1/F:
   // the period of the droplet train itself (breakup.period_s is L_b's, which pinch-off jitter blurs).
   double train_period = 0, train_period_rel_error_pct = 0;  // [s], [%]
+  // Phase coherence with F (stats::phase_coherence) of the main drops' station crossings and of
+  // their pinch-off (birth) times: the train can be locked to the forcing while the pinch-off, which
+  // L_b(t) follows, is not.
+  double train_coherence = 0, pinch_coherence = 0;  // [-]
   // theory
   double flow_rate = 0, flow_rate_from = 0, flow_rate_nominal = 0;  // measured Q [m³/s], window start [s]
   double d_theory = 0, d_theory_nominal = 0, wavelength = 0;         // E37 [m], λ = v/F [m]

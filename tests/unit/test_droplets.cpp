@@ -663,5 +663,27 @@ TEST(DropletStatistics, DominantPeriodOfANoisySinusoid) {
   EXPECT_NEAR(stats::dominant_period(small, 1.0), 20.0, 0.2);
 }
 
+TEST(DropletStatistics, PhaseCoherenceOfEventTimes) {
+  const double f = 8400, T = 1 / f;
+  EXPECT_TRUE(std::isnan(stats::phase_coherence({}, f)));
+  // Two events half a period apart cancel; a quarter apart give |1 + i|/2.
+  EXPECT_NEAR(stats::phase_coherence(std::vector<double>{3 * T, 7.5 * T}, f), 0.0, 1e-9);
+  EXPECT_NEAR(stats::phase_coherence(std::vector<double>{3 * T, 7.25 * T}, f), std::sqrt(0.5), 1e-9);
+  // Locked with a jitter of 0.05 T rms: R = e^{−(2π 0.05)²/2} = 0.952 (±0.02 for 200 events); phases
+  // at random: R ~ 1/√n (Rayleigh: P(R ≥ 0.2) = e^{−8} for n = 200).
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> jitter(0.0, 0.05 * T);
+  std::uniform_real_distribution<double> anywhere(0.0, T);
+  std::vector<double> locked, random;
+  for (int k = 0; k < 200; ++k) {
+    locked.push_back(1e-3 + k * T + jitter(rng));
+    random.push_back(1e-3 + k * T + anywhere(rng));
+  }
+  EXPECT_NEAR(stats::phase_coherence(locked, f), std::exp(-0.5 * std::pow(2 * std::numbers::pi * 0.05, 2)), 0.02);
+  EXPECT_LT(stats::phase_coherence(random, f), 0.2);
+  // The frequency matters: the locked events seen at 1.1 f drift through every phase.
+  EXPECT_LT(stats::phase_coherence(locked, 1.1 * f), 0.2);
+}
+
 }  // namespace
 }  // namespace jetsph::analysis

@@ -245,10 +245,17 @@ TEST(JetMonitor, SummaryOfTheConstructedHistory) {
   EXPECT_GT(std::abs(tc[1] - tc[0]), 0.5 * us);
   EXPECT_DOUBLE_EQ(s.train_period, std::abs(tc[1] - tc[0]));
   EXPECT_NEAR(s.train_period_rel_error_pct, 100 * std::abs(s.train_period * 8400 - 1), 1e-9);
+  // Phase coherence with F of the two crossings and of the two births: |e^{iφ0} + e^{iφ1}|/2 = |cos(Δφ/2)|.
+  std::vector<double> tb;
+  for (const auto& m : mon.measurements())
+    if (mon.counted(m) && !m.satellite) tb.push_back(m.t_born);
+  EXPECT_NEAR(s.train_coherence, std::abs(std::cos(std::numbers::pi * 8400 * (tc[1] - tc[0]))), 1e-9);
+  EXPECT_NEAR(s.pinch_coherence, std::abs(std::cos(std::numbers::pi * 8400 * (tb[1] - tb[0]))), 1e-9);
   // JSON: the documented keys with their values, NaN as null.
   const std::string j = to_json(s);
   for (const char* key : {"\"main_count\": 2", "\"satellite_count\": 1", "\"mean_diameter_um\": ", "\"ci95_um\": ",
                           "\"diameter_rel_error_pct\": ", "\"period_s\": null", "\"train_period_s\": ",
+                          "\"train_phase_coherence\": ", "\"pinch_phase_coherence\": ", "\"born_below_count\": 0",
                           "\"first_time_s\": 1e-06", "\"wall_s\": 2", "\"particle_steps_per_s\": 500000",
                           "\"schema\": \"jetsph-summary/1\""})
     EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
