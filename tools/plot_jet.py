@@ -110,6 +110,10 @@ def plot_breakup(run_dir, out):
     title = "break-up length"
     if br.get("period_s") is not None and br.get("vibration_period_s") is not None:
         title += f": period {br['period_s'] * 1e6:.1f} µs vs 1/F = {br['vibration_period_s'] * 1e6:.1f} µs"
+    rb = br.get("pinch_phase_coherence")
+    rc = summary.get("droplets", {}).get("train_phase_coherence")
+    if rb is not None and rc is not None:  # 1: locked to the forcing, ~1/√n: at random
+        title += f"\nphase coherence with F: pinch-offs {rb:.2f}, main drops at the station {rc:.2f}"
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
