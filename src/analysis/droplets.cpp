@@ -282,11 +282,10 @@ DropletTracker::DropletTracker(const Params& params, State state)
       t_prev_(state.t_prev),
       t_b_(state.t_b),
       t_b_lower_(state.t_b_lower),
-      next_serial_(state.next_serial),
-      born_below_(state.born_below) {}
+      next_serial_(state.next_serial) {}
 
 DropletTracker::State DropletTracker::state() const {
-  return {tracks_, measurements_, t_prev_, t_b_, t_b_lower_, next_serial_, born_below_};
+  return {tracks_, measurements_, t_prev_, t_b_, t_b_lower_, next_serial_};
 }
 
 void DropletTracker::measure(Track& tr, const Component& comp, double t, double t_cross, double v_z_centroid) {
@@ -369,7 +368,6 @@ void DropletTracker::update(double t, const DropletCensus& census) {
       tr.born_below = z1 <= p_.z_station;
       // Pinched off past the station (new: no predecessor; not the first census): measure now.
       if (!tr.born_below || best[k] >= 0 || !t_prev_) continue;
-      ++born_below_;
       const double v_z = comp.velocity ? comp.velocity->z : 0.0;
       const double t_cross = v_z < 0 ? t + (p_.z_station - z1) / v_z : t;  // z1 < z_station, v_z < 0
       measure(tr, comp, t, t_cross, v_z);

@@ -24,6 +24,7 @@
 /// Knows nothing of the scene or of MPI: it reads plain arrays of one rank. (Across ranks the
 /// caller gathers the fluid particles first; components do not stop at rank boundaries.)
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -164,7 +165,6 @@ class DropletTracker {
     std::optional<double> t_b;     // [s]
     double t_b_lower = 0;          // [s]
     std::int64_t next_serial = 0;
-    std::int64_t born_below = 0;
   };
 
   explicit DropletTracker(const Params& params) : p_(params) {}
@@ -183,7 +183,9 @@ class DropletTracker {
   double breakup_time_lower() const { return t_b_lower_; }
   std::int64_t drops_seen() const { return next_serial_; }
   /// Drops measured at their first census, below the station.
-  std::int64_t born_below() const { return born_below_; }
+  std::int64_t born_below() const {
+    return std::count_if(measurements_.begin(), measurements_.end(), [](const Measurement& m) { return m.born_below(); });
+  }
 
  private:
   /// Records tr's measurement at census time t (tr.measured = true).
@@ -196,7 +198,6 @@ class DropletTracker {
   std::optional<double> t_b_;
   double t_b_lower_ = 0;  // [s]
   std::int64_t next_serial_ = 0;
-  std::int64_t born_below_ = 0;
 };
 
 }  // namespace jetsph::analysis

@@ -459,7 +459,6 @@ void save_tracker(io::StateWriter& out, const DropletTracker::State& t) {
   out.write_doubles("tracker_t_b", opt_values(t.t_b));
   out.write_double("tracker_t_b_lower", t.t_b_lower);
   out.write_int64("tracker_next_serial", t.next_serial);
-  out.write_int64("tracker_born_below", t.born_below);
 }
 
 DropletTracker::State load_tracker(const io::StateReader& in) {
@@ -508,7 +507,6 @@ DropletTracker::State load_tracker(const io::StateReader& in) {
   t.t_b = opt_value(in, "tracker_t_b");
   t.t_b_lower = in.read_double("tracker_t_b_lower");
   t.next_serial = in.read_int64("tracker_next_serial");
-  t.born_below = in.read_int64("tracker_born_below");
   return t;
 }
 

@@ -145,8 +145,8 @@ struct PairListBuffer {
 /// rows and let a thread that is done early take chunks of this size from its neighbour's
 /// (kernels/common/row_schedule.hpp): a thread then reads mostly what it wrote itself, and on a
 /// shared node a thread whose core is also running something else does not hold the others at
-/// the barrier (perf/README.md, session 5). The list build takes chunks of this size on demand. Rows are independent: the schedule does not change
-/// any result (bitwise-equal restarts).
+/// the barrier (perf/README.md, session 5). The list build takes chunks of this size on demand.
+/// Rows are independent: the schedule does not change any result (bitwise-equal restarts).
 inline constexpr int row_chunk = 256;
 
 }  // namespace jetsph
